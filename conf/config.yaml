@@ -1,0 +1,27 @@
+# irlbench: python -m irlbench.run [group=option ...] [key=value ...]   (-m for sweeps)
+defaults:
+  - run_config          # the typed schema (irlbench/config.py)
+  - method: texb        # texb | oracle | gail | exbal | twcirl
+  - env: pendulum       # pendulum | tiago_reach
+  - ppo: ${env}         # PPO settings of the chosen env, shared by every method
+  - experiment: quick   # smoke (tests) | quick (minutes) | paper (published runs)
+  - logger: csv         # csv | wandb
+  - _self_
+
+seed: 0
+torch_threads: 1        # one torch thread per job (2 threads made PPO up to 20x slower on 2 cores)
+progress_bar: true
+resume: true            # skip jobs whose summary.json says ok for the same config
+sweep_name: ${env.name}-${experiment.name}
+
+hydra:
+  run:
+    dir: outputs/${env.name}/${method.name}/seed${seed}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/${sweep_name}   # stable, so re-running an interrupted sweep resumes it
+    subdir: ${hydra.job.override_dirname}
+  job:
+    chdir: false
+    config:
+      override_dirname:
+        exclude_keys: [sweep_name, progress_bar, resume, torch_threads, logger, hydra.launcher.n_jobs]

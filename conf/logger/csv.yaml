@@ -1,0 +1,5 @@
+# metrics.csv only.
+defaults:
+  - logger_config
+  - _self_
+name: csv

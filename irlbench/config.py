@@ -1,0 +1,178 @@
+"""Typed configuration: one dataclass schema per Hydra group, validated before training.
+
+Values live in ``conf/``; these schemas give their types and the rules they must obey.
+``register_configs`` stores every schema in Hydra's ConfigStore as ``<group>/<name>_config``
+(the YAML files start with ``defaults: [<name>_config, _self_]``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from irlbench.errors import ConfigError
+
+
+def require(condition: bool, name: str, rule: str, value: Any) -> None:
+    """Raise a one-line ConfigError naming the field, the rule and the value given."""
+    if not condition:
+        raise ConfigError(f"invalid config: {name} must be {rule} (got {value!r})")
+
+
+@dataclass
+class EnvConfig:
+    name: str = MISSING
+    gym_id: str = MISSING
+    kwargs: Dict[str, Any] = field(default_factory=dict)  # passed to gymnasium.make
+
+    def __post_init__(self):
+        from irlbench.envs import ENVS
+
+        require(self.name in ENVS, "env.name", f"one of {sorted(ENVS)}", self.name)
+
+
+@dataclass
+class PPOConfig:
+    """stable-baselines3 PPO arguments, shared by every method on one env."""
+
+    policy: str = "MlpPolicy"
+    n_envs: int = MISSING
+    n_steps: int = MISSING
+    batch_size: int = MISSING
+    gamma: float = MISSING
+    gae_lambda: float = MISSING
+    learning_rate: float = MISSING
+    n_epochs: int = MISSING
+    ent_coef: float = 0.0
+    clip_range: float = 0.2
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    use_sde: bool = False
+    sde_sample_freq: int = -1
+    policy_kwargs: Dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        for name in ("n_envs", "n_steps", "batch_size", "n_epochs"):
+            require(getattr(self, name) >= 1, f"ppo.{name}", ">= 1", getattr(self, name))
+        require(0 < self.gamma <= 1, "ppo.gamma", "in (0, 1]", self.gamma)
+        require(0 <= self.gae_lambda <= 1, "ppo.gae_lambda", "in [0, 1]", self.gae_lambda)
+        require(self.learning_rate > 0, "ppo.learning_rate", "> 0", self.learning_rate)
+
+    @property
+    def rollout_size(self) -> int:
+        return self.n_envs * self.n_steps
+
+    def sb3_kwargs(self) -> dict:
+        """Keyword arguments for ``stable_baselines3.PPO`` (everything but policy and n_envs)."""
+        kwargs = OmegaConf.to_container(OmegaConf.structured(self), resolve=True)
+        kwargs.pop("policy"), kwargs.pop("n_envs")
+        return kwargs
+
+
+@dataclass
+class ExperimentConfig:
+    """Budgets. ``smoke``: seconds (tests); ``quick``: minutes; ``paper``: the published runs."""
+
+    name: str = MISSING
+    total_timesteps: int = MISSING
+    eval_every: int = MISSING  # env steps between evaluations (rounded up to whole rollouts)
+    n_eval_episodes: int = 20  # deterministic episodes per evaluation, on the true reward
+
+    def __post_init__(self):
+        require(self.eval_every >= 1, "experiment.eval_every", ">= 1", self.eval_every)
+        require(self.n_eval_episodes >= 1, "experiment.n_eval_episodes", ">= 1", self.n_eval_episodes)
+
+
+@dataclass
+class DemosConfig:
+    n_trajectories: int = 10  # expert trajectories given to every method
+    cache_dir: str = "~/.cache/irlbench/demos"  # recorded once per (env, n_trajectories, seed)
+    path: Optional[str] = None  # use this .npz instead of the scripted expert
+
+    def __post_init__(self):
+        require(self.n_trajectories >= 1, "demos.n_trajectories", ">= 1", self.n_trajectories)
+
+
+@dataclass
+class WandbConfig:
+    project: str = "irlbench"
+    entity: Optional[str] = None
+    group: Optional[str] = None  # defaults to the sweep's folder name
+    mode: str = "offline"  # "online" needs an account; offline runs sync later with `wandb sync`
+
+    def __post_init__(self):
+        require(self.mode in ("offline", "online", "disabled"), "logger.wandb.mode",
+                "offline, online or disabled", self.mode)
+
+
+@dataclass
+class LoggerConfig:
+    name: str = "csv"  # metrics.csv is always written; "wandb" also logs to Weights & Biases
+    wandb: WandbConfig = field(default_factory=WandbConfig)
+
+    def __post_init__(self):
+        require(self.name in ("csv", "wandb"), "logger.name", "csv or wandb", self.name)
+
+
+@dataclass
+class MethodConfig:
+    """Base of every method's schema; ``name`` is its key in ``irlbench.algos.METHODS``."""
+
+    name: str = MISSING
+
+    def check_against(self, run: "RunConfig") -> None:
+        """Rules that involve other groups (budgets, demo counts); none by default."""
+
+
+@dataclass
+class RunConfig:
+    method: Any = MISSING
+    env: EnvConfig = MISSING
+    ppo: PPOConfig = MISSING
+    experiment: ExperimentConfig = MISSING
+    demos: DemosConfig = field(default_factory=DemosConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    seed: int = 0
+    torch_threads: int = 1  # one thread per job: two made PPO up to 20x slower on 2 cores
+    device: str = "cpu"
+    progress_bar: bool = True
+    resume: bool = True  # skip a job whose summary.json says ok for this same config
+    sweep_name: str = "default"  # a sweep's folder: multirun/<sweep_name>
+
+    def __post_init__(self):
+        require(self.seed >= 0, "seed", ">= 0", self.seed)
+        require(self.torch_threads >= 1, "torch_threads", ">= 1", self.torch_threads)
+        rollout = self.ppo.rollout_size
+        require(self.experiment.total_timesteps >= rollout, "experiment.total_timesteps",
+                f">= one PPO rollout (ppo.n_envs * ppo.n_steps = {rollout})", self.experiment.total_timesteps)
+        require(self.ppo.batch_size <= rollout, "ppo.batch_size",
+                f"<= the rollout size {rollout}", self.ppo.batch_size)
+        self.method.check_against(self)
+
+
+def register_configs() -> None:
+    """Store every schema in Hydra's ConfigStore (called once, before ``@hydra.main`` composes)."""
+    from irlbench.algos import METHODS
+
+    store = ConfigStore.instance()
+    store.store(name="run_config", node=RunConfig)
+    store.store(group="env", name="env_config", node=EnvConfig)
+    store.store(group="ppo", name="ppo_config", node=PPOConfig)
+    store.store(group="experiment", name="experiment_config", node=ExperimentConfig)
+    store.store(group="logger", name="logger_config", node=LoggerConfig)
+    for name, method in METHODS.items():
+        store.store(group="method", name=f"{name}_config", node=method.config_class)
+
+
+def to_run_config(cfg: DictConfig) -> RunConfig:
+    """Instantiate the schemas (running every ``__post_init__`` check) from a composed config."""
+    cfg = OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"]) if "hydra" in cfg else cfg
+    try:
+        return OmegaConf.to_object(cfg)
+    except ConfigError:
+        raise
+    except Exception as exc:  # OmegaConf's type errors: keep the first line, it names the key
+        raise ConfigError(f"invalid config: {str(exc).splitlines()[0]}") from None

@@ -1,0 +1,184 @@
+"""Expert demonstrations: one typed container, a documented ``.npz`` format, a cache.
+
+File format (``numpy.savez``, version 1), N trajectories of fixed length T:
+
+==================  ==================  ===========================================
+key                 shape / dtype       meaning
+==================  ==================  ===========================================
+``format_version``  () int              1
+``env_id``          () str              gymnasium id the demos were recorded on
+``observations``    [N, T+1, obs] f32   s_0 .. s_T (s_T is the final observation)
+``actions``         [N, T, act] f32     a_0 .. a_{T-1}
+``returns``         [N] f64             true episode return (reports only)
+``successes``       [N] bool            ``info["is_success"]`` at the last step
+==================  ==================  ===========================================
+
+State ``s_k`` of trajectory ``n`` carries the normalized timestep ``t_k = k / T`` and the
+trajectory id ``n``; both are derived from the layout rather than stored.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from irlbench.envs import ENVS
+from irlbench.errors import DemonstrationsError
+
+FORMAT_VERSION = 1
+_KEYS = ("format_version", "env_id", "observations", "actions", "returns", "successes")
+
+
+@dataclass(frozen=True)
+class Demonstrations:
+    env_id: str
+    observations: np.ndarray
+    actions: np.ndarray
+    returns: np.ndarray
+    successes: np.ndarray
+
+    def __post_init__(self):
+        obs, acts = self.observations, self.actions
+        if obs.ndim != 3 or acts.ndim != 3 or acts.shape[:2] != (obs.shape[0], obs.shape[1] - 1):
+            raise DemonstrationsError(
+                f"observations {self.observations.shape} and actions {self.actions.shape} "
+                "must be [N, T+1, obs_dim] and [N, T, act_dim]"
+            )
+        n = obs.shape[0]
+        if self.returns.shape != (n,) or self.successes.shape != (n,):
+            raise DemonstrationsError(f"returns/successes must have shape ({n},)")
+
+    @property
+    def n_trajectories(self) -> int:
+        return self.observations.shape[0]
+
+    @property
+    def horizon(self) -> int:
+        return self.actions.shape[1]
+
+    @property
+    def obs_dim(self) -> int:
+        return self.observations.shape[2]
+
+    @property
+    def states(self) -> np.ndarray:
+        """All states, trajectory-major: [N * (T+1), obs_dim]."""
+        return self.observations.reshape(-1, self.obs_dim)
+
+    @property
+    def timesteps(self) -> np.ndarray:
+        """Normalized timestep t_k = k / T of each row of ``states``."""
+        return np.tile(np.arange(self.horizon + 1) / self.horizon, self.n_trajectories)
+
+    @property
+    def trajectory_ids(self) -> np.ndarray:
+        """Trajectory id of each row of ``states``."""
+        return np.repeat(np.arange(self.n_trajectories), self.horizon + 1)
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(
+            tmp,
+            format_version=FORMAT_VERSION,
+            env_id=self.env_id,
+            observations=self.observations,
+            actions=self.actions,
+            returns=self.returns,
+            successes=self.successes,
+        )
+        tmp.replace(path)  # atomic: a reader never sees half a file
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path, env: gym.Env | None = None) -> "Demonstrations":
+        """Load and check a file; with ``env``, also check it matches the env's spaces."""
+        path = Path(path)
+        if not path.is_file():
+            raise DemonstrationsError(f"demonstrations file {path} does not exist")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                missing = [k for k in _KEYS if k not in data.files]
+                if missing:
+                    raise DemonstrationsError(f"demonstrations file {path} lacks keys {missing}")
+                if int(data["format_version"]) != FORMAT_VERSION:
+                    raise DemonstrationsError(
+                        f"demonstrations file {path} has format_version {int(data['format_version'])}, "
+                        f"expected {FORMAT_VERSION}"
+                    )
+                demos = cls(
+                    env_id=str(data["env_id"]),
+                    observations=data["observations"].astype(np.float32),
+                    actions=data["actions"].astype(np.float32),
+                    returns=data["returns"].astype(np.float64),
+                    successes=data["successes"].astype(bool),
+                )
+        except (zipfile.BadZipFile, EOFError, OSError, ValueError) as exc:
+            if isinstance(exc, DemonstrationsError):
+                raise DemonstrationsError(str(exc).replace("\n", " ")) from None
+            raise DemonstrationsError(f"demonstrations file {path} is truncated or not an .npz ({exc})") from None
+        if env is not None:
+            demos.check_matches(env, path)
+        return demos
+
+    def check_matches(self, env: gym.Env, source: object = "demonstrations") -> None:
+        obs_shape, act_shape = env.observation_space.shape, env.action_space.shape
+        if (self.obs_dim,) != obs_shape or self.actions.shape[2:] != act_shape:
+            raise DemonstrationsError(
+                f"{source}: obs dim {self.obs_dim} / action dim {self.actions.shape[2:]} do not match "
+                f"env {env.spec.id if env.spec else env} (obs {obs_shape}, action {act_shape})"
+            )
+
+    def to_imitation(self) -> list:
+        """As imitation's ``Trajectory`` list (for GAIL)."""
+        from imitation.data.types import Trajectory
+
+        return [
+            Trajectory(obs=obs, acts=acts, infos=None, terminal=True)
+            for obs, acts in zip(self.observations, self.actions)
+        ]
+
+
+def record_expert(env_name: str, n_trajectories: int, seed: int) -> Demonstrations:
+    """Roll out the env's scripted expert for ``n_trajectories`` seeded episodes."""
+    info = ENVS[env_name]
+    env = gym.make(info.gym_id)
+    expert = info.make_expert(env)
+    all_obs, all_acts, returns, successes = [], [], [], []
+    for episode in range(n_trajectories):
+        obs, _ = env.reset(seed=seed * 100_003 + episode)
+        observations, actions, episode_return, done = [obs], [], 0.0, False
+        while not done:
+            action = expert(obs)
+            obs, reward, terminated, truncated, step_info = env.step(action)
+            observations.append(obs)
+            actions.append(action)
+            episode_return += float(reward)
+            done = terminated or truncated
+        all_obs.append(np.asarray(observations, dtype=np.float32))
+        all_acts.append(np.asarray(actions, dtype=np.float32))
+        returns.append(episode_return)
+        successes.append(bool(step_info.get("is_success", False)))
+    env.close()
+    return Demonstrations(
+        env_id=info.gym_id,
+        observations=np.stack(all_obs),
+        actions=np.stack(all_acts),
+        returns=np.asarray(returns),
+        successes=np.asarray(successes),
+    )
+
+
+def load_or_record(env_name: str, n_trajectories: int, seed: int, cache_dir: str | Path) -> Demonstrations:
+    """Demonstrations cached by (env, n_trajectories, seed) under ``cache_dir``."""
+    path = Path(cache_dir).expanduser() / f"{env_name}_n{n_trajectories}_seed{seed}.npz"
+    if path.is_file():
+        return Demonstrations.load(path)
+    demos = record_expert(env_name, n_trajectories, seed)
+    demos.save(path)
+    return demos

@@ -1,0 +1,73 @@
+"""Environment registry: the gymnasium ids, scripted experts and true state rewards.
+
+Keys of ``ENVS`` are the names of the Hydra ``env`` group (``conf/env/<name>.yaml``).
+Modules are imported lazily so that Pendulum runs never import MuJoCo.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Callable
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+Expert = Callable[[np.ndarray], np.ndarray]
+
+
+def _resolve(path: str):
+    module, attr = path.split(":")
+    return getattr(importlib.import_module(module), attr)
+
+
+@dataclass(frozen=True)
+class EnvInfo:
+    """What the benchmark knows about one task beyond its gymnasium id."""
+
+    name: str
+    gym_id: str
+    entry_point: str
+    horizon: int
+    expert_class: str  # "module:Class" with a ``for_env(env)`` constructor
+    state_reward_fn: str  # "module:function" mapping a torch batch [B, obs_dim] to [B]
+
+    def make_expert(self, env: gym.Env) -> Expert:
+        return _resolve(self.expert_class).for_env(env.unwrapped)
+
+    def state_reward(self, obs: torch.Tensor) -> torch.Tensor:
+        """The env's reward as a function of the observation alone (for analysis, never PPO)."""
+        return _resolve(self.state_reward_fn)(obs)
+
+
+ENVS: dict[str, EnvInfo] = {
+    "pendulum": EnvInfo(
+        name="pendulum",
+        gym_id="irlbench/Pendulum-v1",
+        entry_point="irlbench.envs.pendulum:make_pendulum",
+        horizon=200,
+        expert_class="irlbench.envs.pendulum:PendulumExpert",
+        state_reward_fn="irlbench.envs.pendulum:pendulum_state_reward",
+    ),
+    "tiago_reach": EnvInfo(
+        name="tiago_reach",
+        gym_id="irlbench/TiagoReach-v0",
+        entry_point="irlbench.envs.tiago_reach:TiagoReachEnv",
+        horizon=100,
+        expert_class="irlbench.envs.tiago_reach:TiagoReachExpert",
+        state_reward_fn="irlbench.envs.tiago_reach:tiago_state_reward",
+    ),
+}
+
+
+def env_info_for_id(gym_id: str) -> EnvInfo:
+    for info in ENVS.values():
+        if info.gym_id == gym_id:
+            return info
+    raise KeyError(f"no irlbench env has gym id {gym_id!r}; known: {[i.gym_id for i in ENVS.values()]}")
+
+
+for _info in ENVS.values():
+    if _info.gym_id not in gym.registry:
+        gym.register(id=_info.gym_id, entry_point=_info.entry_point, max_episode_steps=_info.horizon)

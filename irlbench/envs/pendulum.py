@@ -1,0 +1,79 @@
+"""Pendulum-v1 with a success signal, its true state reward and a scripted expert.
+
+Dynamics and reward are gymnasium's Pendulum-v1, unchanged. Angles follow gymnasium:
+theta = 0 is upright; observations are (cos theta, sin theta, theta_dot).
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import torch
+from gymnasium.envs.classic_control.pendulum import PendulumEnv
+
+HORIZON = 200
+
+# Success: upright within UPRIGHT_ANGLE rad and slower than UPRIGHT_SPEED rad/s for the last
+# UPRIGHT_STEPS steps (1 s at dt = 0.05). The expert reaches it within ~4 s of a 10 s episode.
+UPRIGHT_ANGLE = 0.2
+UPRIGHT_SPEED = 1.0
+UPRIGHT_STEPS = 20
+
+
+class PendulumWithSuccess(gym.Wrapper):
+    """Adds ``info["is_success"]`` (held upright over the last UPRIGHT_STEPS steps)."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self._upright_steps = 0
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._upright_steps = 0
+        info["is_success"] = False
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        theta = np.arctan2(obs[1], obs[0])
+        upright = abs(theta) < UPRIGHT_ANGLE and abs(obs[2]) < UPRIGHT_SPEED
+        self._upright_steps = self._upright_steps + 1 if upright else 0
+        info["is_success"] = self._upright_steps >= UPRIGHT_STEPS
+        return obs, reward, terminated, truncated, info
+
+
+def make_pendulum(**kwargs) -> gym.Env:
+    """Entry point of ``irlbench/Pendulum-v1`` (TimeLimit is added by the registration)."""
+    return PendulumWithSuccess(PendulumEnv(**kwargs))
+
+
+def pendulum_state_reward(obs: torch.Tensor) -> torch.Tensor:
+    """Pendulum's reward without the action cost: -(theta^2 + 0.1 theta_dot^2), shape [B]."""
+    theta = torch.atan2(obs[:, 1], obs[:, 0])
+    return -(theta**2 + 0.1 * obs[:, 2] ** 2)
+
+
+class PendulumExpert:
+    """Energy-based swing-up, switching to a PD controller once within ``catch_angle`` of upright.
+
+    Mean return -137 over 100 seeded episodes (tests check < -200); the bound for this task
+    is about -140, so the demonstrations are near-optimal.
+    """
+
+    def __init__(self, energy_gain: float = 1.0, catch_angle: float = 0.5, kp: float = 10.0, kd: float = 2.0):
+        self.energy_gain, self.catch_angle, self.kp, self.kd = energy_gain, catch_angle, kp, kd
+
+    @classmethod
+    def for_env(cls, env: gym.Env) -> "PendulumExpert":
+        return cls()
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        cos_theta, sin_theta, theta_dot = (float(x) for x in obs)
+        if cos_theta > np.cos(self.catch_angle):
+            torque = -(self.kp * np.arctan2(sin_theta, cos_theta) + self.kd * theta_dot)
+        else:
+            # Energy (0 when at rest upright) of theta_dd = 15 sin(theta) + 3 u; pumping with
+            # u ~ -E * theta_dot raises it monotonically. A resting pendulum gets a first kick.
+            energy = 0.5 * theta_dot**2 + 15.0 * (cos_theta - 1.0)
+            torque = self.energy_gain * -energy * theta_dot if abs(theta_dot) > 1e-3 else 1.0
+        return np.clip([torque], -2.0, 2.0).astype(np.float32)

@@ -1,0 +1,317 @@
+"""TIAGo++ right-arm reach: drive the gripper to a sampled 6-D pose target.
+
+Frame: everything (observation, targets, actions) is expressed in the robot's ``base_link``
+frame. The model's free joint is removed, so ``base_link`` is welded at the world origin and
+the world frame *is* the base frame (x forward, y left, z up; the floor is at the wheel
+bottoms, base_link sits at floor level).
+
+Targets: position uniform in x in [0.60, 0.75] m, y in [-0.30, 0.00] m, z in [0.65, 0.85] m
+(base_link frame); orientation = a rotation vector drawn uniformly per axis in
+[-target_rot_range, target_rot_range] applied to the nominal gripper orientation. The
+end-effector site is defined so that the nominal orientation -- gripper pointing forward
+along +x, fingers closing horizontally -- is the identity, which keeps every rotation vector
+far from the pi wrap-around. The default range is pi/6 per axis: with pi/4 per axis about
+one target in six is out of reach of the TIAGo arm (joint limits), even for global IK.
+
+Control: an action is an end-effector pose increment (dx, dy, dz, droll, dpitch, dyaw) in
+[-1, 1]^6, scaled by ``max_pos_step`` / ``max_rot_step`` and applied in the base frame
+(translation added, rotation left-multiplied). Differential IK (mink, daqp) on the 7
+right-arm joints turns it into joint position targets for the arm's position actuators,
+then ``n_substeps`` physics steps of 2 ms run (default 20: a 40 ms control step, so the
+100-step horizon is 4 s). Torso, head, left arm and grippers hold a fixed nominal
+configuration. Gravity compensation is enabled on the robot's bodies, as on the real
+TIAGo, so position targets are tracked without sag.
+
+Reward (evaluation only): -(d_pos + 0.1 * d_rot), both read off the observation.
+"""
+
+from __future__ import annotations
+
+import os
+
+import gymnasium as gym
+import mink
+import mujoco
+import numpy as np
+import torch
+from scipy.spatial.transform import Rotation
+
+HORIZON = 100
+OBS_DIM = 18
+ACT_DIM = 6
+
+TARGET_POS_LOW = np.array([0.60, -0.30, 0.65])
+TARGET_POS_HIGH = np.array([0.75, 0.00, 0.85])
+
+ARM_JOINTS = tuple(f"arm_right_{i}_joint" for i in range(1, 8))
+# Found by IK for the box centre at the identity orientation; >= 0.36 rad from every limit.
+NOMINAL_ARM_QPOS = np.array([1.202, 0.980, 0.808, 1.913, 1.180, 0.957, -0.900])
+NOMINAL_HELD_QPOS = {
+    "torso_lift_joint": 0.15,
+    "gripper_right_left_finger_joint": 0.04,  # open, clear of the 0.045 limit
+    "gripper_right_right_finger_joint": 0.04,
+}  # every other held joint (head, left arm, left gripper) stays at 0
+
+EE_SITE = "ee"
+# Between the fingertips, 0.23 m along arm_right_7_link's z axis; its x axis is the approach
+# direction, so the site frame is the identity when the gripper points along base +x.
+EE_SITE_POS = (0.0, 0.0, 0.23)
+EE_SITE_QUAT = (0.5, 0.5, -0.5, 0.5)
+
+ROT_WEIGHT = 0.1
+
+
+class TiagoModelUnavailableError(RuntimeError):
+    """The pal_tiago_dual model is neither downloadable nor found locally."""
+
+
+def load_tiago_spec() -> mujoco.MjSpec:
+    """The unedited ``pal_tiago_dual`` position-control scene from mujoco-menagerie."""
+    import mujoco_menagerie
+
+    try:
+        return mujoco_menagerie.get("pal_tiago_dual").spec("scene_position")
+    except mujoco_menagerie.MenagerieError as e:
+        raise TiagoModelUnavailableError(
+            "the TIAGo++ model could not be loaded; connect to the internet so mujoco-menagerie "
+            f"can download it, or set MENAGERIE_ROOT to a local menagerie tree ({e})"
+        ) from e
+
+
+def build_tiago_model() -> mujoco.MjModel:
+    """The reach scene: fixed base, end-effector site, mocap target marker, gravity compensation."""
+    spec = load_tiago_spec()
+    spec.delete(spec.joint("reference"))  # with a free base the robot falls
+    spec.body("arm_right_7_link").add_site(name=EE_SITE, pos=EE_SITE_POS, quat=EE_SITE_QUAT)
+    for body in spec.bodies:
+        body.gravcomp = 1.0
+    target = spec.worldbody.add_body(name="target", mocap=True, pos=[0.675, -0.15, 0.75])
+    target.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.03, 0.01, 0.01],  # elongated along x so the marker shows the target orientation
+        rgba=[0.1, 0.8, 0.1, 0.5],
+        contype=0,
+        conaffinity=0,
+        group=2,
+    )
+    return spec.compile()
+
+
+def rotvec_to_matrix(rotvec: np.ndarray) -> np.ndarray:
+    return Rotation.from_rotvec(rotvec).as_matrix()
+
+
+def matrix_to_rotvec(matrix: np.ndarray) -> np.ndarray:
+    return Rotation.from_matrix(matrix).as_rotvec()
+
+
+def pose_distances(obs: np.ndarray) -> tuple[float, float]:
+    """(d_pos, d_rot) between the end effector and the target, read off one observation."""
+    d_pos = float(np.linalg.norm(obs[12:15] - obs[0:3]))
+    d_rot = float(np.linalg.norm(obs[15:18] - obs[3:6]))
+    return d_pos, d_rot
+
+
+def tiago_state_reward(obs: torch.Tensor) -> torch.Tensor:
+    """The env reward for a batch of observations [B, 18] -> [B] (torch ops only)."""
+    d_pos = torch.linalg.vector_norm(obs[:, 12:15] - obs[:, 0:3], dim=-1)
+    d_rot = torch.linalg.vector_norm(obs[:, 15:18] - obs[:, 3:6], dim=-1)
+    return -(d_pos + ROT_WEIGHT * d_rot)
+
+
+class ArmIK:
+    """One differential-IK step on the right arm; every other dof is frozen."""
+
+    def __init__(self, model: mujoco.MjModel, arm_qadr: np.ndarray, arm_dofs: np.ndarray, nominal_qpos: np.ndarray):
+        self.arm_qadr = arm_qadr
+        self.qpos = nominal_qpos.copy()
+        self.configuration = mink.Configuration(model, self.qpos)
+        self.frame_task = mink.FrameTask(EE_SITE, "site", position_cost=1.0, orientation_cost=1.0)
+        # Small pull towards the nominal arm pose resolves the 7-dof arm's redundancy.
+        self.posture_task = mink.PostureTask(model, cost=1e-3)
+        self.posture_task.set_target(nominal_qpos)
+        self.limits = [mink.ConfigurationLimit(model)]
+        frozen = sorted(set(range(model.nv)) - set(arm_dofs.tolist()))
+        self.constraints = [mink.DofFreezingTask(model, frozen)]
+
+    def solve(self, arm_qpos: np.ndarray, target: mink.SE3, dt: float) -> np.ndarray:
+        """Full qpos one control step from ``arm_qpos`` towards the end-effector ``target``."""
+        # Held joints enter at their nominal values: the measured ones may sit a hair past a
+        # limit (open fingers), which would make the frozen-dof QP infeasible.
+        self.qpos[self.arm_qadr] = arm_qpos
+        self.configuration.update(self.qpos)
+        self.frame_task.set_target(target)
+        velocity = mink.solve_ik(
+            self.configuration,
+            [self.frame_task, self.posture_task],
+            dt,
+            solver="daqp",
+            damping=1e-3,
+            limits=self.limits,
+            constraints=self.constraints,
+        )
+        return self.configuration.integrate(velocity, dt)
+
+
+class TiagoReachEnv(gym.Env):
+    """Reach a 6-D end-effector pose with the TIAGo++ right arm (see the module docstring)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(
+        self,
+        max_pos_step: float = 0.02,  # metres per control step at |action| = 1
+        max_rot_step: float = 0.1,  # radians per control step at |action| = 1
+        n_substeps: int = 20,  # 2 ms physics steps per control step
+        horizon: int = HORIZON,  # informational: truncation comes from TimeLimit
+        target_rot_range: float = np.pi / 6,  # per-axis bound of the target rotation vector
+        pos_threshold: float = 0.02,  # success: d_pos below this (metres) ...
+        rot_threshold: float = 0.1,  # ... and d_rot below this (radians)
+        init_noise: float = 0.02,  # uniform noise (radians) on the nominal arm joints at reset
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (480, 640),
+    ):
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.max_pos_step = float(max_pos_step)
+        self.max_rot_step = float(max_rot_step)
+        self.n_substeps = int(n_substeps)
+        self.horizon = int(horizon)
+        self.target_rot_range = float(target_rot_range)
+        self.pos_threshold = float(pos_threshold)
+        self.rot_threshold = float(rot_threshold)
+        self.init_noise = float(init_noise)
+        self.render_mode = render_mode
+        self.render_size = render_size
+        self._renderer = None
+
+        self.model = build_tiago_model()
+        self.data = mujoco.MjData(self.model)
+        self.control_dt = self.model.opt.timestep * self.n_substeps
+        self._site_id = self.model.site(EE_SITE).id
+        self._target_mocap = self.model.body("target").mocapid[0]
+        arm_ids = [self.model.joint(name).id for name in ARM_JOINTS]
+        self._arm_qadr = self.model.jnt_qposadr[arm_ids]
+        self._arm_dofs = self.model.jnt_dofadr[arm_ids]
+        # Position actuators drive single joints: ctrl target = that joint's qpos.
+        self._position_actuators = np.flatnonzero(self.model.actuator_biasprm[:, 1] != 0)
+        self._actuator_qadr = self.model.jnt_qposadr[self.model.actuator_trnid[self._position_actuators, 0]]
+        self._nominal_qpos = self._make_nominal_qpos()
+        self._ik = ArmIK(self.model, self._arm_qadr, self._arm_dofs, self._nominal_qpos)
+
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
+        self.target_pos = np.zeros(3)
+        self.target_rotvec = np.zeros(3)
+
+    def _make_nominal_qpos(self) -> np.ndarray:
+        qpos = self.model.qpos0.copy()
+        qpos[self._arm_qadr] = NOMINAL_ARM_QPOS
+        for name, value in NOMINAL_HELD_QPOS.items():
+            qpos[self.model.jnt_qposadr[self.model.joint(name).id]] = value
+        return qpos
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        mujoco.mj_resetData(self.model, self.data)
+        qpos = self._nominal_qpos.copy()
+        qpos[self._arm_qadr] += self.np_random.uniform(-self.init_noise, self.init_noise, len(self._arm_qadr))
+        self.data.qpos[:] = qpos
+        self.data.ctrl[self._position_actuators] = qpos[self._actuator_qadr]
+
+        self.target_pos = self.np_random.uniform(TARGET_POS_LOW, TARGET_POS_HIGH)
+        self.target_rotvec = self.np_random.uniform(-self.target_rot_range, self.target_rot_range, 3)
+        self.data.mocap_pos[self._target_mocap] = self.target_pos
+        mujoco.mju_mat2Quat(self.data.mocap_quat[self._target_mocap], rotvec_to_matrix(self.target_rotvec).ravel())
+        mujoco.mj_forward(self.model, self.data)
+        obs = self._observation()
+        return obs, self._info(obs)
+
+    def step(self, action):
+        action = self._validated(action)
+        ee_pos, ee_mat = self._ee_pose()
+        target = mink.SE3.from_rotation_and_translation(
+            mink.SO3.from_matrix(rotvec_to_matrix(action[3:] * self.max_rot_step) @ ee_mat),
+            ee_pos + action[:3] * self.max_pos_step,
+        )
+        qpos_target = self._ik.solve(self.data.qpos[self._arm_qadr], target, self.control_dt)
+        self.data.ctrl[self._position_actuators] = qpos_target[self._actuator_qadr]
+        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+
+        obs = self._observation()
+        d_pos, d_rot = pose_distances(obs)
+        reward = -(d_pos + ROT_WEIGHT * d_rot)
+        return obs, reward, False, False, self._info(obs)
+
+    def _validated(self, action) -> np.ndarray:
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (ACT_DIM,):
+            raise ValueError(
+                f"TiagoReach action must have shape ({ACT_DIM},) (dx, dy, dz, droll, dpitch, dyaw) "
+                f"in [-1, 1], got shape {action.shape}"
+            )
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"TiagoReach action must be finite (NaN/inf found), expected values in [-1, 1]: {action}")
+        return np.clip(action, -1.0, 1.0)  # out-of-bound finite values are clipped, as SB3 does
+
+    def _ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        site = self.data.site(self._site_id)
+        return site.xpos.copy(), site.xmat.reshape(3, 3).copy()
+
+    def _observation(self) -> np.ndarray:
+        ee_pos, ee_mat = self._ee_pose()
+        velocity = np.zeros(6)  # [angular, linear], world-aligned axes at the site
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._site_id, velocity, 0)
+        return np.concatenate(
+            [ee_pos, matrix_to_rotvec(ee_mat), velocity[3:], velocity[:3], self.target_pos, self.target_rotvec]
+        ).astype(np.float32)
+
+    def _info(self, obs: np.ndarray) -> dict:
+        d_pos, d_rot = pose_distances(obs)
+        return {
+            "is_success": d_pos < self.pos_threshold and d_rot < self.rot_threshold,
+            "d_pos": d_pos,
+            "d_rot": d_rot,
+        }
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            height, width = self.render_size
+            try:
+                self._renderer = mujoco.Renderer(self.model, height, width)
+            except Exception as e:  # mujoco raises different types per missing GL backend
+                raise RuntimeError(
+                    "TiagoReach rgb_array rendering needs an OpenGL backend; none could be created "
+                    f"(MUJOCO_GL={os.environ.get('MUJOCO_GL', 'unset')}; try MUJOCO_GL=egl or osmesa): {e}"
+                ) from e
+        self._renderer.update_scene(self.data)
+        return self._renderer.render()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class TiagoReachExpert:
+    """Proportional controller on the end-effector pose error read from the observation."""
+
+    def __init__(self, gain: float = 0.5, max_pos_step: float = 0.02, max_rot_step: float = 0.1):
+        self.gain = gain
+        self.max_pos_step = max_pos_step
+        self.max_rot_step = max_rot_step
+
+    @classmethod
+    def for_env(cls, env: TiagoReachEnv, **kwargs) -> TiagoReachExpert:
+        env = env.unwrapped
+        return cls(max_pos_step=env.max_pos_step, max_rot_step=env.max_rot_step, **kwargs)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float64)
+        pos_error = obs[12:15] - obs[0:3]
+        # Base-frame rotation taking the gripper to the target, matching the env's left-multiplied increment.
+        rot_error = matrix_to_rotvec(rotvec_to_matrix(obs[15:18]) @ rotvec_to_matrix(obs[3:6]).T)
+        action = np.concatenate([pos_error / self.max_pos_step, rot_error / self.max_rot_step]) * self.gain
+        return np.clip(action, -1.0, 1.0).astype(np.float32)

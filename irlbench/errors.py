@@ -1,0 +1,19 @@
+"""Exceptions with one-line messages meant for the person running an experiment."""
+
+
+class ConfigError(ValueError):
+    """A configuration value is invalid; raised before any training starts."""
+
+
+class DemonstrationsError(ValueError):
+    """A demonstrations file is missing, truncated or does not match the environment."""
+
+
+class DivergenceError(FloatingPointError):
+    """A loss or reward became NaN/inf; the run stops and is recorded as diverged."""
+
+    def __init__(self, what: str, timesteps: int | None = None):
+        self.what = what
+        self.timesteps = timesteps
+        where = "" if timesteps is None else f" at timestep {timesteps}"
+        super().__init__(f"non-finite {what}{where}")

@@ -1,0 +1,79 @@
+"""Evaluation on the true env reward: a fixed set of parallel, deterministic episodes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+Policy = Callable[[np.ndarray], np.ndarray]  # batch of observations -> batch of actions
+
+
+@dataclass
+class EvalResult:
+    observations: np.ndarray  # [episodes, T, obs_dim], s_0 .. s_{T-1}
+    rewards: np.ndarray  # [episodes, T] true env rewards
+    successes: np.ndarray  # [episodes] info["is_success"] at the last step (False if absent)
+    has_success: bool
+
+    @property
+    def returns(self) -> np.ndarray:
+        return self.rewards.sum(axis=1)
+
+    def metrics(self) -> dict[str, float]:
+        return {
+            "eval_return_mean": float(self.returns.mean()),
+            "eval_return_std": float(self.returns.std()),
+            "eval_reward_per_step": float(self.rewards.mean()),
+            "eval_success_rate": float(self.successes.mean()) if self.has_success else float("nan"),
+        }
+
+
+class Evaluator:
+    """Runs ``n_episodes`` episodes side by side, one per env, on a seeded DummyVecEnv.
+
+    The benchmark's envs have a fixed horizon, so all episodes end on the same step; an env that
+    ends episodes at different times is refused rather than silently mis-scored.
+    """
+
+    def __init__(self, gym_id: str, env_kwargs: dict, n_episodes: int, seed: int):
+        self.venv = DummyVecEnv([lambda: gym.make(gym_id, **env_kwargs)] * n_episodes)
+        self.venv.seed(seed)
+
+    def evaluate(self, policy: Policy) -> EvalResult:
+        obs = self.venv.reset()
+        observations, rewards = [], []
+        while True:
+            observations.append(obs)
+            obs, reward, dones, infos = self.venv.step(policy(obs))
+            rewards.append(reward)
+            if dones.any():
+                if not dones.all():
+                    raise RuntimeError("evaluation needs a fixed horizon: episodes ended at different steps")
+                break
+        return EvalResult(
+            observations=np.stack(observations, axis=1).astype(np.float32),
+            rewards=np.stack(rewards, axis=1),
+            successes=np.array([bool(info.get("is_success", False)) for info in infos]),
+            has_success=all("is_success" in info for info in infos),
+        )
+
+    def close(self) -> None:
+        self.venv.close()
+
+
+def sb3_policy(model) -> Policy:
+    return lambda obs: model.predict(obs, deterministic=True)[0]
+
+
+def expert_policy(expert: Callable[[np.ndarray], np.ndarray]) -> Policy:
+    return lambda obs: np.stack([expert(o) for o in obs])
+
+
+def random_policy(action_space: gym.spaces.Box, seed: int) -> Policy:
+    rng = np.random.default_rng(seed)
+    return lambda obs: rng.uniform(action_space.low, action_space.high,
+                                   size=(len(obs), *action_space.shape)).astype(np.float32)

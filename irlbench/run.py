@@ -1,0 +1,58 @@
+"""Entry point: ``python -m irlbench.run [overrides]`` (add ``-m`` for a sweep).
+
+Composes ``conf/config.yaml``, validates it into typed schemas (one-line error before any
+training), and runs one job in Hydra's output folder. In a sweep a failed job is recorded in its
+``summary.json`` and the sweep goes on; a finished job (status ok, same config) is skipped.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig
+
+from irlbench.config import register_configs, to_run_config
+from irlbench.errors import ConfigError
+from irlbench.trainer import Job, finished_summary
+
+log = logging.getLogger("irlbench")
+
+
+def config_dir() -> str:
+    """conf/ inside an installed package, else the source checkout's top-level conf/."""
+    packaged = Path(__file__).resolve().parent / "conf"
+    return str(packaged if packaged.is_dir() else Path(__file__).resolve().parents[1] / "conf")
+
+
+register_configs()
+
+
+@hydra.main(config_path=config_dir(), config_name="config", version_base="1.3")
+def main(cfg: DictConfig) -> float | None:
+    try:
+        run = to_run_config(cfg)
+    except ConfigError as exc:
+        print(f"irlbench: {exc}", file=sys.stderr)
+        sys.exit(2)
+    hydra_cfg = HydraConfig.get()
+    out_dir = Path(hydra_cfg.runtime.output_dir)
+    if run.resume and (done := finished_summary(out_dir, run)) is not None:
+        log.info("already finished in %s (status ok, same config): skipped", out_dir)
+        return done["final"]["eval_return_mean"]
+    job = Job(run, out_dir, overrides=list(hydra_cfg.overrides.task))
+    try:
+        summary = job.execute()
+    except Exception:
+        if hydra_cfg.mode == RunMode.MULTIRUN:
+            return None  # recorded as failed in summary.json; the other jobs go on
+        raise
+    return (summary.get("final") or {}).get("eval_return_mean")
+
+
+if __name__ == "__main__":
+    main()
