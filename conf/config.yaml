@@ -6,6 +6,7 @@ defaults:
   - ppo: ${env}         # PPO settings of the chosen env, shared by every method
   - experiment: quick   # smoke (tests) | quick (minutes) | paper (published runs)
   - logger: csv         # csv | wandb
+  - override hydra/launcher: joblib_local  # sweeps (-m) run jobs in parallel processes
   - _self_
 
 seed: 0

@@ -32,9 +32,15 @@ def _median_rate(run, steps: int, repeats: int) -> float:
     return statistics.median(rates)
 
 
-def env_rate(env: TiagoReachEnv, steps: int, repeats: int) -> float:
+def _random_actions(env: TiagoReachEnv, steps: int) -> np.ndarray:
     rng = np.random.default_rng(0)
-    actions = rng.uniform(-1.0, 1.0, (steps, env.action_space.shape[0])).astype(np.float32)
+    return rng.uniform(-1.0, 1.0, (steps, env.action_space.shape[0])).astype(np.float32)
+
+
+def env_rate(env: TiagoReachEnv, steps: int, repeats: int) -> tuple[float, np.ndarray]:
+    """Median env steps/s under random actions, and the actuator controls the run produced."""
+    actions = _random_actions(env, steps)
+    controls = np.empty((steps, env.model.nu))
 
     def run(n: int) -> None:
         env.reset(seed=0)
@@ -42,33 +48,39 @@ def env_rate(env: TiagoReachEnv, steps: int, repeats: int) -> float:
             if i % HORIZON == HORIZON - 1:
                 env.reset()
             env.step(actions[i])
+            controls[i] = env.data.ctrl
 
-    return _median_rate(run, steps, repeats)
+    return _median_rate(run, steps, repeats), controls
 
 
-def bound_rate(env: TiagoReachEnv, steps: int, repeats: int) -> float:
-    """Control steps/s of the unavoidable work: the substeps and one IK solve, nothing else."""
+def bound_rate(env: TiagoReachEnv, controls: np.ndarray, repeats: int) -> float:
+    """Control steps/s of the unavoidable work: one IK solve and the substeps, replaying the
+    env run's controls so the physics does the same work (same motion, same constraints)."""
     model, data = env.model, mujoco.MjData(env.model)
     ik = env._ik
+    site = data.site(env._site_id)
 
     def run(n: int) -> None:
         data.qpos[:] = env._nominal_qpos
         mujoco.mj_forward(model, data)
-        site = data.site(env._site_id)
-        hold = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(site.xmat.reshape(3, 3)), site.xpos.copy())
-        for _ in range(n):
-            ik.solve(data.qpos[env._arm_qadr], hold, env.control_dt)
+        for i in range(n):
+            if i % HORIZON == HORIZON - 1:
+                mujoco.mj_resetData(model, data)
+                data.qpos[:] = env._nominal_qpos
+            target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(site.xmat.reshape(3, 3)), site.xpos)
+            ik.solve(data.qpos[env._arm_qadr], target, env.control_dt)
+            data.ctrl[:] = controls[i]
             mujoco.mj_step(model, data, nstep=env.n_substeps)
 
-    return _median_rate(run, steps, repeats)
+    return _median_rate(run, len(controls), repeats)
 
 
 def bench_env(name: str, steps: int, repeats: int) -> None:
     env_class, _ = ENVS[name]
     env = env_class()
     env.reset(seed=0)
-    measured = env_rate(env, steps, repeats)
-    bound = bound_rate(env, steps, repeats)
+    measured, controls = env_rate(env, steps, repeats)
+    bound = bound_rate(env, controls, repeats)
     print(f"{name}: {env.n_substeps} substeps x {env.model.opt.timestep * 1e3:g} ms, {steps} steps, median of {repeats}")
     print(f"  env steps/s          {measured:9.1f}")
     print(f"  bound steps/s        {bound:9.1f}   (mj_step x {env.n_substeps} + 1 mink solve_ik)")

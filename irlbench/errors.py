@@ -1,11 +1,15 @@
 """Exceptions with one-line messages meant for the person running an experiment."""
 
 
-class ConfigError(ValueError):
+class InputError(ValueError):
+    """Bad input from the user: reported as one line (exit code 2), never as a traceback."""
+
+
+class ConfigError(InputError):
     """A configuration value is invalid; raised before any training starts."""
 
 
-class DemonstrationsError(ValueError):
+class DemonstrationsError(InputError):
     """A demonstrations file is missing, truncated or does not match the environment."""
 
 

@@ -17,7 +17,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from irlbench.config import register_configs, to_run_config
-from irlbench.errors import ConfigError
+from irlbench.errors import ConfigError, InputError
 from irlbench.trainer import Job, finished_summary
 
 log = logging.getLogger("irlbench")
@@ -29,6 +29,11 @@ def config_dir() -> str:
     return str(packaged if packaged.is_dir() else Path(__file__).resolve().parents[1] / "conf")
 
 
+def fail(exc: Exception) -> None:
+    print(f"irlbench: {exc}", file=sys.stderr)
+    sys.exit(2)
+
+
 register_configs()
 
 
@@ -37,9 +42,11 @@ def main(cfg: DictConfig) -> float | None:
     try:
         run = to_run_config(cfg)
     except ConfigError as exc:
-        print(f"irlbench: {exc}", file=sys.stderr)
-        sys.exit(2)
+        fail(exc)
     hydra_cfg = HydraConfig.get()
+    multirun = hydra_cfg.mode == RunMode.MULTIRUN
+    if multirun:
+        run.progress_bar = False  # parallel jobs' bars would interleave; each job logs its result
     out_dir = Path(hydra_cfg.runtime.output_dir)
     if run.resume and (done := finished_summary(out_dir, run)) is not None:
         log.info("already finished in %s (status ok, same config): skipped", out_dir)
@@ -47,9 +54,11 @@ def main(cfg: DictConfig) -> float | None:
     job = Job(run, out_dir, overrides=list(hydra_cfg.overrides.task))
     try:
         summary = job.execute()
-    except Exception:
-        if hydra_cfg.mode == RunMode.MULTIRUN:
+    except Exception as exc:
+        if multirun:
             return None  # recorded as failed in summary.json; the other jobs go on
+        if isinstance(exc, InputError):
+            fail(exc)
         raise
     return (summary.get("final") or {}).get("eval_return_mean")
 

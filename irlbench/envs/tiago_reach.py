@@ -34,7 +34,6 @@ import mink
 import mujoco
 import numpy as np
 import torch
-from scipy.spatial.transform import Rotation
 
 HORIZON = 100
 OBS_DIM = 18
@@ -97,12 +96,26 @@ def build_tiago_model() -> mujoco.MjModel:
     return spec.compile()
 
 
+# MuJoCo's own conversions: scipy's Rotation costs more per call than a physics substep.
+def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
+    quat = np.array([1.0, 0.0, 0.0, 0.0])
+    angle = float(np.linalg.norm(rotvec))
+    if angle > 0.0:
+        mujoco.mju_axisAngle2Quat(quat, np.asarray(rotvec, dtype=np.float64) / angle, angle)
+    return quat
+
+
 def rotvec_to_matrix(rotvec: np.ndarray) -> np.ndarray:
-    return Rotation.from_rotvec(rotvec).as_matrix()
+    matrix = np.empty(9)
+    mujoco.mju_quat2Mat(matrix, rotvec_to_quat(rotvec))
+    return matrix.reshape(3, 3)
 
 
 def matrix_to_rotvec(matrix: np.ndarray) -> np.ndarray:
-    return Rotation.from_matrix(matrix).as_rotvec()
+    quat, rotvec = np.empty(4), np.empty(3)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(matrix, dtype=np.float64).ravel())
+    mujoco.mju_quat2Vel(rotvec, quat, 1.0)  # axis * angle with the angle in [-pi, pi]
+    return rotvec
 
 
 def pose_distances(obs: np.ndarray) -> tuple[float, float]:
@@ -126,7 +139,9 @@ class ArmIK:
         self.arm_qadr = arm_qadr
         self.qpos = nominal_qpos.copy()
         self.configuration = mink.Configuration(model, self.qpos)
-        self.frame_task = mink.FrameTask(EE_SITE, "site", position_cost=1.0, orientation_cost=1.0)
+        # Position outweighs orientation so that, where joint limits bind, the gripper keeps closing
+        # in on the target (the reward weights d_rot by 0.1).
+        self.frame_task = mink.FrameTask(EE_SITE, "site", position_cost=1.0, orientation_cost=0.3)
         # Small pull towards the nominal arm pose resolves the 7-dof arm's redundancy.
         self.posture_task = mink.PostureTask(model, cost=1e-3)
         self.posture_task.set_target(nominal_qpos)
@@ -222,7 +237,7 @@ class TiagoReachEnv(gym.Env):
         self.target_pos = self.np_random.uniform(TARGET_POS_LOW, TARGET_POS_HIGH)
         self.target_rotvec = self.np_random.uniform(-self.target_rot_range, self.target_rot_range, 3)
         self.data.mocap_pos[self._target_mocap] = self.target_pos
-        mujoco.mju_mat2Quat(self.data.mocap_quat[self._target_mocap], rotvec_to_matrix(self.target_rotvec).ravel())
+        self.data.mocap_quat[self._target_mocap] = rotvec_to_quat(self.target_rotvec)
         mujoco.mj_forward(self.model, self.data)
         obs = self._observation()
         return obs, self._info(obs)

@@ -1,0 +1,121 @@
+"""TW-CIRL: time-weighted contrastive reward learning from successes and failures.
+
+Li, Gao, Yang & Xia, "TW-CRL: Time-Weighted Contrastive Reward Learning for Efficient Inverse
+Reinforcement Learning", AAAI-26 (arXiv 2504.05585); the seed paper calls it TW-CIRL.
+
+- Time weight of step t of a trajectory of T states: w(t) = 1 - (1 - f(t, T))^t with
+  f(t, T) = (e^(alpha t) - 1) / (e^(alpha T) - 1), t = 0 .. T-1 for s_0 .. s_{T-1}. Then
+  w(0) = 0: every trajectory starts in the same initial-state distribution, which says nothing
+  about its outcome. For T = 200, alpha = 0.02 gives w(25, 50, 100, 150) = .26, .80, 1, 1.
+- Labels: +w(t) for the states of successful trajectories, -w(t) for failed ones; a state-only
+  reward net is fitted to them by mean squared error.
+- Success is the env's own binary ``info["is_success"]`` at an episode's last step, never its
+  return (that would leak the true reward). On Pendulum (irlbench/envs/pendulum.py) it means
+  upright within 0.2 rad and slower than 1 rad/s for the last 20 steps.
+- Loop: the expert demonstrations are the first successes and the net is fitted to them; then
+  every ``update_every`` env steps (at a rollout end) the policy's episodes completed since the
+  last update are labelled, added, and the net refitted by ``updates_per_round`` Adam steps on
+  batches drawn uniformly from all labelled states. The dataset keeps the expert demonstrations
+  and the ``max_trajectories`` most recent agent episodes, so failures of long-gone policies fade.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+from torch import nn
+
+from irlbench.algos.base import Method, MethodContext
+from irlbench.algos.episodes import Episode, EpisodeCollector
+from irlbench.config import MethodConfig, RunConfig, require
+from irlbench.errors import DivergenceError
+from irlbench.rewards import RewardModel
+
+
+def time_weights(T: int, alpha: float) -> np.ndarray:
+    """w(t) = 1 - (1 - f(t, T))^t for t = 0 .. T-1, computed without overflowing e^(alpha T)."""
+    t = np.arange(T, dtype=np.float64)
+    # f = (e^(a t) - 1) / (e^(a T) - 1), multiplied through by e^(-a T)
+    f = np.exp(alpha * (t - T)) * -np.expm1(-alpha * t) / -np.expm1(-alpha * T)
+    return -np.expm1(t * np.log1p(-f))
+
+
+@dataclass
+class TwcirlConfig(MethodConfig):
+    name: str = "twcirl"
+    alpha: float = 0.02  # steepness of the time weights, per env step
+    max_trajectories: int = 100  # agent episodes kept (the most recent); expert demos always kept
+    update_every: int = 4096  # env steps between reward refits (checked at each PPO rollout end)
+    updates_per_round: int = 50  # Adam steps per refit (and for the initial fit on the demos)
+    batch_size: int = 256  # labelled states per Adam step
+    learning_rate: float = 1.0e-3
+    hidden_size: int = 128
+    n_hidden: int = 2
+
+    def __post_init__(self):
+        require(self.alpha > 0, "method.alpha", "> 0", self.alpha)
+        require(self.max_trajectories >= 1, "method.max_trajectories", ">= 1", self.max_trajectories)
+        require(self.update_every >= 1, "method.update_every", ">= 1", self.update_every)
+        require(self.updates_per_round >= 1, "method.updates_per_round", ">= 1", self.updates_per_round)
+        require(self.batch_size >= 1, "method.batch_size", ">= 1", self.batch_size)
+        require(self.learning_rate > 0, "method.learning_rate", "> 0", self.learning_rate)
+        require(self.hidden_size >= 1, "method.hidden_size", ">= 1", self.hidden_size)
+
+    def check_against(self, run: RunConfig) -> None:
+        require(self.update_every <= run.experiment.total_timesteps, "method.update_every",
+                f"<= experiment.total_timesteps ({run.experiment.total_timesteps})", self.update_every)
+
+
+def labelled(episode: Episode, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """(states, +w(t) for a success or -w(t) for a failure)."""
+    sign = 1.0 if episode.success else -1.0
+    return episode.states, sign * time_weights(len(episode), alpha)
+
+
+class TwCirl(Method):
+    config_class = TwcirlConfig
+    config: TwcirlConfig
+
+    def __init__(self, config: TwcirlConfig, context: MethodContext):
+        super().__init__(config, context)
+        demos = context.demos
+        self.model = RewardModel.for_states(demos.states, config.hidden_size, config.n_hidden)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.learning_rate)
+        # s_0 .. s_{T-1} of each demo, like the agent's episodes; demos count as successes
+        self.expert = [labelled(Episode(states, success=True), config.alpha) for states in demos.observations[:, :-1]]
+        self.agent: deque[tuple[np.ndarray, np.ndarray]] = deque(maxlen=config.max_trajectories)
+        self.latest_losses = {"loss_mse": self.fit(num_timesteps=0), "twcirl_agent_trajectories": 0}
+
+    def reward_module(self) -> nn.Module:
+        return self.model
+
+    def callbacks(self) -> list[BaseCallback]:
+        return [EpisodeCollector(self.update, self.config.update_every)]
+
+    def update(self, episodes: list[Episode], num_timesteps: int) -> None:
+        self.agent.extend(labelled(episode, self.config.alpha) for episode in episodes)
+        self.latest_losses = {"loss_mse": self.fit(num_timesteps), "twcirl_agent_trajectories": len(self.agent),
+                              "twcirl_success_fraction": float(np.mean([e.success for e in episodes]))}
+
+    def fit(self, num_timesteps: int) -> float:
+        """``updates_per_round`` Adam steps on the whole dataset; returns the mean loss."""
+        cfg, data = self.config, [*self.expert, *self.agent]
+        states = torch.as_tensor(np.concatenate([s for s, _ in data]), dtype=torch.float32)
+        labels = torch.as_tensor(np.concatenate([y for _, y in data]), dtype=torch.float32)
+        total = 0.0
+        self.model.train()
+        for _ in range(cfg.updates_per_round):
+            batch = self.rng.integers(len(states), size=cfg.batch_size)
+            loss = ((self.model(states[batch]) - labels[batch]) ** 2).mean()
+            if not torch.isfinite(loss):
+                raise DivergenceError("TW-CIRL reward loss", num_timesteps)
+            self.optimizer.zero_grad()
+            loss.backward()
+            self.optimizer.step()
+            total += loss.item()
+        self.model.eval()
+        return total / cfg.updates_per_round

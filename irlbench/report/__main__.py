@@ -1,0 +1,39 @@
+"""``python -m irlbench.report <sweep_dir>... [--out DIR] [--name NAME] [--reps N]``"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import torch
+
+from irlbench.report.build import ReportError, build_report
+from irlbench.report.stats import BOOTSTRAP_REPS
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="python -m irlbench.report",
+                                     description="Comparison report of the jobs below one or more sweep folders.")
+    parser.add_argument("sweep_dirs", nargs="+", type=Path, help="sweep folders (searched for **/summary.json)")
+    parser.add_argument("--out", type=Path, help="output folder (default: reports/<name>/)")
+    parser.add_argument("--name", help="report name (default: the first sweep folder's name)")
+    parser.add_argument("--reps", type=int, default=BOOTSTRAP_REPS, help="bootstrap replications for the CIs")
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    torch.set_num_threads(1)  # tiny reward-model evaluations; training jobs may share the machine
+    name = args.name or args.sweep_dirs[0].resolve().name
+    try:
+        report = build_report(args.sweep_dirs, args.out or Path("reports") / name, name, args.reps)
+    except ReportError as exc:
+        print(f"irlbench.report: {exc}", file=sys.stderr)
+        return 2
+    print(report)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

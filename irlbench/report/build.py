@@ -1,0 +1,289 @@
+"""The report: tables computed from the jobs (pure), a generated summary, report.md + figures + CSVs.
+
+Everything is written into a staging folder beside ``out_dir`` and moved into place at the end,
+so a reader never sees a half-built report and a failed build leaves the previous one intact.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shlex
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from irlbench.report import plots, recovery, stats
+from irlbench.report.collect import load_curves, load_jobs, ok_jobs
+
+JOB_TABLE_COLUMNS = ["method", "env", "seed", "experiment", "status", "timesteps_done", "wall_time_s"]
+PROBLEM_COLUMNS = ["method", "env", "seed", "status", "diverged_at_timestep", "error", "path"]
+
+
+class ReportError(Exception):
+    """The report cannot be built from these inputs (no jobs, unsafe output folder)."""
+
+
+@dataclass
+class Tables:
+    """Everything the report states, computed from the jobs alone."""
+
+    jobs: pd.DataFrame
+    final_performance: pd.DataFrame
+    aggregate: pd.DataFrame
+    probability_of_improvement: pd.DataFrame
+    recovery_per_job: pd.DataFrame
+    reward_recovery: pd.DataFrame
+    landscape_jobs: pd.DataFrame = field(default_factory=pd.DataFrame)
+
+    @property
+    def problems(self) -> pd.DataFrame:
+        return self.jobs[self.jobs["status"] != "ok"][PROBLEM_COLUMNS]
+
+
+def compute_tables(jobs: pd.DataFrame, reps: int = stats.BOOTSTRAP_REPS) -> Tables:
+    ok = ok_jobs(jobs)
+    per_job = recovery.recovery_table(ok)
+    return Tables(jobs=jobs, final_performance=stats.final_performance(ok), aggregate=stats.aggregate_iqm(ok, reps),
+                  probability_of_improvement=stats.probability_of_improvement(ok, reps=reps),
+                  recovery_per_job=per_job, reward_recovery=recovery.recovery_summary(per_job),
+                  landscape_jobs=plots.landscape_jobs(ok))
+
+
+# -- generated summary ---------------------------------------------------------------------------
+def _ci(row) -> str:
+    return f"[{row.ci_low:.2f}, {row.ci_high:.2f}]"
+
+
+def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
+    rows = aggregate[aggregate["env"] == env]
+    learned = rows[rows["method"] != stats.REFERENCE_METHOD].sort_values("iqm_normalized_score", ascending=False)
+    lines = []
+    if len(learned):
+        best = learned.iloc[0]
+        line = (f"On {env}, the highest IQM normalized score among learned-reward methods is {best.method}'s "
+                f"({best.iqm_normalized_score:.2f}, 95% CI {_ci(best)}, n={best.n_runs})")
+        if len(learned) > 1:
+            second = learned.iloc[1]
+            overlap = best.ci_low <= second.ci_high
+            line += (f"; its CI {'overlaps' if overlap else 'does not overlap'} that of the runner-up "
+                     f"{second.method} ({second.iqm_normalized_score:.2f}, CI {_ci(second)}, n={second.n_runs})")
+        lines.append(line + ".")
+    for ref in rows[rows["method"] == stats.REFERENCE_METHOD].itertuples():
+        lines.append(f"The oracle (PPO on the true reward) reaches {ref.iqm_normalized_score:.2f} "
+                     f"(CI {_ci(ref)}, n={ref.n_runs}) on {env}.")
+    clear = rows[rows["ci_low"] > 0]["method"].tolist()
+    unclear = rows[rows["ci_low"] <= 0]["method"].tolist()
+    if clear:
+        lines.append(f"Clearly above random on {env} (CI lower bound > 0): {', '.join(clear)}.")
+    if unclear:
+        lines.append(f"Not clearly above random on {env} (CI reaches 0 or below): {', '.join(unclear)}.")
+    return lines
+
+
+def _improvement_summary(poi: pd.DataFrame) -> list[str]:
+    lines = []
+    for row in poi.itertuples():
+        verdict = ("likely better" if row.ci_low > 0.5 else "likely worse" if row.ci_high < 0.5
+                   else "inconclusive (CI contains 0.5)")
+        reference = " (the reference)" if row.over_is_reference else ""
+        lines.append(f"P({row.method} > {row.over}{reference}) on {row.env} = {row.probability_of_improvement:.2f}, "
+                     f"CI {_ci(row)} (n={row.n_runs} vs {row.n_runs_over}): {verdict}.")
+    return lines
+
+
+def _recovery_summary(reward_recovery: pd.DataFrame) -> list[str]:
+    uniform = reward_recovery[(reward_recovery["state_set"] == "uniform")
+                              & (reward_recovery["method"] != stats.REFERENCE_METHOD)].dropna(subset=["epic_mean"])
+    lines = []
+    for env, rows in uniform.groupby("env", sort=True):
+        best = rows.sort_values("epic_mean").iloc[0]
+        lines.append(f"Closest learned reward to the true one on {env} (uniform states): {best.method}, "
+                     f"EPIC {best.epic_mean:.3f}, Pearson {best.pearson_mean:.2f} (n={best.n}).")
+    return lines
+
+
+def _data_warnings(jobs: pd.DataFrame) -> list[str]:
+    lines = []
+    if jobs["experiment"].nunique() > 1:
+        lines.append(f"Warning: jobs of several experiments are pooled ({', '.join(sorted(jobs['experiment'].unique()))}).")
+    duplicated = jobs[jobs.duplicated(["method", "env", "seed", "experiment"], keep=False)]
+    if len(duplicated):
+        keys = sorted({f"{r.method}/{r.env}/seed {r.seed}" for r in duplicated.itertuples()})
+        lines.append(f"Warning: the same method/env/seed appears in several job folders: {', '.join(keys)}.")
+    return lines
+
+
+def summary_lines(tables: Tables) -> list[str]:
+    """The text summary, produced from the tables (no hand-written claims)."""
+    jobs, problems = tables.jobs, tables.problems
+    counts = jobs["status"].value_counts()
+    lines = [f"{len(jobs)} jobs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "diverged", "failed")) + "."]
+    for env in sorted(tables.aggregate["env"].unique()):
+        lines += _env_summary(env, tables.aggregate)
+    lines += _improvement_summary(tables.probability_of_improvement)
+    if tables.probability_of_improvement.empty:
+        lines.append(f"No probability of improvement: {stats.TARGET_METHOD} has no finished job to compare.")
+    lines += _recovery_summary(tables.reward_recovery)
+    for job in problems.itertuples():
+        lines.append(f"{job.status.capitalize()}: {job.method} on {job.env}, seed {job.seed}: {job.error}")
+    return lines + _data_warnings(jobs)
+
+
+# -- markdown --------------------------------------------------------------------------------------
+def _cell(value) -> str:
+    if isinstance(value, (float, np.floating)):
+        if math.isnan(value):
+            return "n/a"
+        return f"{value:.1f}" if abs(value) >= 100 else f"{value:.3f}"
+    if value is None:
+        return ""
+    return " ".join(str(value).split()).replace("|", "\\|")
+
+
+def markdown_table(df: pd.DataFrame) -> str:
+    if df.empty:
+        return "_(none)_"
+    lines = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
+    lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def _pm(mean, std) -> str:
+    return f"{_cell(mean)} ± {_cell(std)}"
+
+
+def _performance_view(final: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame({"env": final["env"], "method": final["method"], "n": final["n"],
+                         "return (mean ± std)": [_pm(m, s) for m, s in zip(final["return_mean"], final["return_std"])],
+                         "return IQM": final["return_iqm"], "norm. score mean": final["normalized_score_mean"],
+                         "norm. score IQM": final["normalized_score_iqm"], "success rate": final["success_rate_mean"],
+                         "wall time (s)": final["wall_time_s_mean"]})
+
+
+def _aggregate_view(aggregate: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame({"env": aggregate["env"], "method": aggregate["method"], "n runs": aggregate["n_runs"],
+                         "IQM norm. score": aggregate["iqm_normalized_score"],
+                         "95% CI": [_ci(r) for r in aggregate.itertuples()]})
+
+
+def _improvement_view(poi: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame({"env": poi["env"], "P(X > Y)": [f"P({x} > {y})" for x, y in zip(poi["method"], poi["over"])],
+                         "n (X, Y)": [f"{a}, {b}" for a, b in zip(poi["n_runs"], poi["n_runs_over"])],
+                         "probability": poi["probability_of_improvement"],
+                         "95% CI": [_ci(r) for r in poi.itertuples()]})
+
+
+def _recovery_view(summary: pd.DataFrame) -> pd.DataFrame:
+    view = summary[["env", "method", "state_set", "n"]].copy()
+    for metric in ("pearson", "spearman", "epic"):
+        view[metric] = [_pm(m, s) for m, s in zip(summary[f"{metric}_mean"], summary[f"{metric}_std"])]
+    return view
+
+
+def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command: str, figures: dict) -> str:
+    landscape_note = ", ".join(f"{r.method}: seed {r.seed}" for r in tables.landscape_jobs.itertuples())
+    jobs_view = tables.jobs[JOB_TABLE_COLUMNS]
+    sections = [
+        f"# {title}",
+        f"Regenerate with:\n\n```\n{command}\n```\n\nInput folders:\n\n"
+        + "\n".join(f"- `{d}`" for d in sweep_dirs),
+        "## Summary (generated from the numbers below)\n\n" + "\n".join(f"- {line}" for line in summary_lines(tables)),
+        "## 1. Jobs\n\nEvery folder holding a `summary.json` below the input folders (`jobs.csv` has all fields). "
+        "Only jobs with status ok enter the statistics below.\n\n" + markdown_table(jobs_view)
+        + "\n\n### Failed or diverged jobs\n\n" + markdown_table(tables.problems),
+        "## 2. Learning curves\n\nTrue env return (`eval_return_mean`) vs environment steps, mean ± std over seeds "
+        "(each seed interpolated onto the union of evaluation steps, never extrapolated); oracle dashed black; "
+        "horizontal lines: mean expert and random-policy returns of the jobs' reference levels.\n\n"
+        + ("\n\n".join(f"![learning curves {env}]({path})" for env, path in figures["curves"].items()) or "_(no curves)_"),
+        "## 3. Reward landscapes (Pendulum)\n\nLearned reward on a 101 x 101 grid of theta in [-pi, pi] x theta_dot "
+        "in [-8, 8], each panel min-max normalized to [0, 1]; white crosses: that job's expert demonstration states "
+        f"(the true-reward panel: the lowest-seed job's). One job per method, its lowest seed: {landscape_note or 'none'}."
+        "\n\n" + (f"![reward landscapes]({figures['landscapes']})" if figures.get("landscapes") else "_(no Pendulum job with reward.pt)_"),
+        "## 4. Reward recovery\n\nPearson and Spearman correlation of the learned and true state reward, and EPIC "
+        "distance, on three state sets: `uniform` (Pendulum: theta ~ U[-pi, pi], theta_dot ~ U[-8, 8], "
+        f"{recovery.N_COVERAGE} states, the same for every job; other envs: uniform in the bounding box of the job's "
+        "expert and agent states), `expert` (demos.npz), `agent` (the final evaluation's eval_rollouts.npz). For "
+        "state-only rewards EPIC's canonicalization reduces to subtracting the mean under the coverage distribution, "
+        "so EPIC distance = sqrt((1 - Pearson) / 2) over the state set taken as coverage distribution (0: same "
+        "reward up to a positive affine map, 1: sign flip). Mean ± std over seeds; `reward_recovery.csv` has every "
+        "job.\n\n" + markdown_table(_recovery_view(tables.reward_recovery)),
+        "## 5. Final performance\n\nFinal evaluation on the true reward. Normalized score = (return - random) / "
+        "(expert - random) with each job's own reference levels; IQM = 25% trimmed mean over seeds.\n\n"
+        + markdown_table(_performance_view(tables.final_performance))
+        + f"\n\n### Aggregate\n\nIQM of normalized score with 95% stratified-bootstrap CIs (rliable, "
+        f"{figures['reps']} reps, percentile); `all` pools every env (needs runs on each; runs cut to the method's "
+        "smallest per-env count, lowest seeds first).\n\n" + markdown_table(_aggregate_view(tables.aggregate))
+        + f"\n\n### Probability of improvement of {stats.TARGET_METHOD}\n\nP(X > Y) on normalized scores "
+        "(Mann-Whitney U / (n_X n_Y), averaged over envs), 95% stratified-bootstrap CIs.\n\n"
+        + markdown_table(_improvement_view(tables.probability_of_improvement)),
+    ]
+    return "\n\n".join(sections) + "\n"
+
+
+# -- writing ---------------------------------------------------------------------------------------
+def regenerate_command(sweep_dirs: list[Path], out_dir: Path, name: str, reps: int) -> str:
+    args = ["python", "-m", "irlbench.report", *map(str, sweep_dirs), "--out", str(out_dir), "--name", name]
+    return shlex.join(args + (["--reps", str(reps)] if reps != stats.BOOTSTRAP_REPS else []))
+
+
+def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[Path], command: str, reps: int) -> None:
+    figure_dir = staging / "figures"
+    figure_dir.mkdir(parents=True)
+    tables.jobs.to_csv(staging / "jobs.csv", index=False)
+    tables.final_performance.to_csv(staging / "final_performance.csv", index=False)
+    tables.recovery_per_job.to_csv(staging / "reward_recovery.csv", index=False)
+    tables.reward_recovery.to_csv(staging / "reward_recovery_summary.csv", index=False)
+    tables.aggregate.to_csv(staging / "aggregate.csv", index=False)
+    tables.probability_of_improvement.to_csv(staging / "probability_of_improvement.csv", index=False)
+    figures = {"curves": {}, "reps": reps}
+    ok = ok_jobs(tables.jobs)
+    curves = load_curves(ok)
+    for env, env_curves in curves.groupby("env", sort=True):
+        env_jobs = ok[ok["env"] == env]
+        plots.plot_learning_curves(env_curves, env_jobs["expert_return_mean"].mean(),
+                                   env_jobs["random_return_mean"].mean(), env, figure_dir / f"learning_curves_{env}")
+        figures["curves"][env] = f"figures/learning_curves_{env}.png"
+    if len(tables.landscape_jobs):
+        plots.plot_reward_landscapes(tables.landscape_jobs, figure_dir / "reward_landscapes_pendulum")
+        figures["landscapes"] = "figures/reward_landscapes_pendulum.png"
+    (staging / "report.md").write_text(render_markdown(tables, title, sweep_dirs, command, figures))
+
+
+def _check_replaceable(out_dir: Path) -> None:
+    """Only an earlier report (or an empty folder) is ever replaced."""
+    if out_dir.exists() and any(out_dir.iterdir()) and not (out_dir / "report.md").is_file():
+        raise ReportError(f"{out_dir} exists and is not a report folder (no report.md): refusing to replace it")
+
+
+def build_report(sweep_dirs: list[Path], out_dir: Path, name: str | None = None,
+                 reps: int = stats.BOOTSTRAP_REPS) -> Path:
+    """Read every job below ``sweep_dirs`` and write the report into ``out_dir``; returns report.md."""
+    sweep_dirs = [Path(d).resolve() for d in sweep_dirs]
+    out_dir = Path(out_dir).resolve()
+    name = name or sweep_dirs[0].name
+    missing = [str(d) for d in sweep_dirs if not d.is_dir()]
+    if missing:
+        raise ReportError(f"not a folder: {', '.join(missing)}")
+    jobs = load_jobs(sweep_dirs)
+    if jobs.empty:
+        raise ReportError(f"no job (summary.json) below {', '.join(map(str, sweep_dirs))}")
+    _check_replaceable(out_dir)
+    tables = compute_tables(jobs, reps)
+    command = regenerate_command(sweep_dirs, out_dir, name, reps)
+    staging = out_dir.with_name(f".{out_dir.name}.partial-{os.getpid()}")
+    shutil.rmtree(staging, ignore_errors=True)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        _write_outputs(tables, staging, f"irlbench report: {name}", sweep_dirs, command, reps)
+        old = out_dir.with_name(f".{out_dir.name}.old-{os.getpid()}")
+        if out_dir.exists():
+            out_dir.replace(old)
+        staging.replace(out_dir)
+        shutil.rmtree(old, ignore_errors=True)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return out_dir / "report.md"

@@ -1,0 +1,61 @@
+"""Reading jobs: every ``summary.json`` below the sweep folders, into pandas.
+
+Folder names are never parsed (Hydra's override_dirname is not a stable format); everything a
+table needs comes from ``summary.json`` and ``metrics.csv``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+
+REFERENCE_KEYS = ("expert_return_mean", "expert_success_rate", "random_return_mean", "random_success_rate")
+SUMMARY_KEYS = ("method", "env", "seed", "experiment", "status", "error", "diverged_at_timestep", "timesteps_done",
+                "total_timesteps", "wall_time_s", "config_hash", "git_revision")
+JOB_COLUMNS = (*SUMMARY_KEYS, *REFERENCE_KEYS, "final_return", "final_return_std", "final_success_rate", "path")
+
+
+def find_job_dirs(sweep_dirs: list[Path]) -> list[Path]:
+    """Job folders (those holding a summary.json) anywhere below the sweep folders, each once."""
+    found = {p.parent.resolve() for sweep in sweep_dirs for p in Path(sweep).glob("**/summary.json")}
+    return sorted(found)
+
+
+def _job_row(job_dir: Path) -> dict:
+    summary = json.loads((job_dir / "summary.json").read_text())
+    reference = summary.get("reference") or {}
+    final = summary.get("final") or {}
+    row = {key: summary.get(key) for key in SUMMARY_KEYS}
+    row.update({key: reference.get(key, math.nan) for key in REFERENCE_KEYS})
+    row.update(final_return=final.get("eval_return_mean", math.nan),
+               final_return_std=final.get("eval_return_std", math.nan),
+               final_success_rate=final.get("eval_success_rate", math.nan), path=str(job_dir))
+    return row
+
+
+def load_jobs(sweep_dirs: list[Path]) -> pd.DataFrame:
+    """One row per job, sorted by env, method, seed; columns ``JOB_COLUMNS``."""
+    rows = [_job_row(d) for d in find_job_dirs(sweep_dirs)]
+    jobs = pd.DataFrame(rows, columns=list(JOB_COLUMNS))
+    jobs = jobs.astype({"seed": int, "wall_time_s": float, **{key: float for key in REFERENCE_KEYS}})
+    return jobs.sort_values(["env", "method", "seed", "path"], ignore_index=True)
+
+
+def ok_jobs(jobs: pd.DataFrame) -> pd.DataFrame:
+    """Only finished jobs enter statistics: diverged/failed ones have no final result."""
+    return jobs[jobs["status"] == "ok"].reset_index(drop=True)
+
+
+def load_curves(jobs: pd.DataFrame) -> pd.DataFrame:
+    """Long table of every evaluation of the given jobs: metrics.csv rows + method, env, seed, path."""
+    frames = []
+    for job in jobs.itertuples():
+        path = Path(job.path) / "metrics.csv"
+        if path.is_file() and path.stat().st_size > 0:
+            frames.append(pd.read_csv(path).assign(method=job.method, env=job.env, seed=job.seed, path=job.path))
+    if not frames:
+        return pd.DataFrame(columns=["method", "env", "seed", "path", "timesteps", "eval_return_mean"])
+    return pd.concat(frames, ignore_index=True)

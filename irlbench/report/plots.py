@@ -1,0 +1,145 @@
+"""Figures, PNG + PDF at paper size: learning curves and Pendulum reward landscapes.
+
+Figures are ``matplotlib.figure.Figure`` objects rendered by the Agg (PNG) and PDF canvases,
+never pyplot: no GUI backend, no global figure state inside a Hydra process.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pandas as pd
+import seaborn as sns
+import torch
+from matplotlib.figure import Figure
+
+from irlbench.report.recovery import (PENDULUM_THETA_DOT_MAX, evaluate_reward, obs_to_theta, pendulum_obs,
+                                      true_reward)
+from irlbench.report.stats import REFERENCE_METHOD
+
+LANDSCAPE_GRID = 101
+MAX_EXPERT_MARKERS = 2000  # enough to show where the expert goes without hiding the landscape
+COLORMAP = "viridis"
+
+
+@contextmanager
+def paper_style():
+    """seaborn's paper look, local to one figure (no global rcParams change)."""
+    with matplotlib.rc_context({**sns.axes_style("whitegrid"), **sns.plotting_context("paper", font_scale=1.1)}):
+        yield
+
+
+def save_figure(fig: Figure, stem: Path) -> list[Path]:
+    paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
+    fig.savefig(paths[0], dpi=200, bbox_inches="tight")
+    fig.savefig(paths[1], bbox_inches="tight")
+    return paths
+
+
+def method_colors(methods: list[str]) -> dict[str, tuple]:
+    """A stable colour per method (sorted names), the oracle in black."""
+    learned = sorted(m for m in methods if m != REFERENCE_METHOD)
+    colors = dict(zip(learned, sns.color_palette("colorblind", max(len(learned), 1))))
+    return {**colors, REFERENCE_METHOD: (0.0, 0.0, 0.0)}
+
+
+def mean_std_over_seeds(curves: pd.DataFrame, value: str = "eval_return_mean") -> pd.DataFrame:
+    """Per method: mean, std and n over seeds on the union of evaluation timesteps. Each seed is
+    interpolated only inside its own range (never extrapolated), so n can vary along the curve."""
+    rows = []
+    for method, per_method in curves.groupby("method", sort=True):
+        grid = np.unique(per_method["timesteps"].to_numpy())
+        values = []
+        for _, seed_rows in per_method.groupby("path"):
+            seed_rows = seed_rows.sort_values("timesteps")
+            t, y = seed_rows["timesteps"].to_numpy(), seed_rows[value].to_numpy()
+            values.append(np.where((grid >= t.min()) & (grid <= t.max()), np.interp(grid, t, y), np.nan))
+        values = np.array(values)
+        n = np.sum(~np.isnan(values), axis=0)
+        rows.append(pd.DataFrame({"method": method, "timesteps": grid, "mean": np.nanmean(values, axis=0),
+                                  "std": np.nanstd(values, axis=0), "n": n}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def plot_learning_curves(curves: pd.DataFrame, expert_level: float, random_level: float, env: str,
+                         stem: Path) -> list[Path]:
+    """True return vs timesteps (mean +- std over seeds), oracle dashed black, expert/random levels."""
+    summary = mean_std_over_seeds(curves)
+    colors = method_colors(list(summary["method"].unique()))
+    with paper_style():
+        fig = Figure(figsize=(5.0, 3.4))
+        ax = fig.subplots()
+        _draw_curves(ax, summary, colors, expert_level, random_level)
+        ax.set(xlabel="environment steps", ylabel="true episode return", title=env)
+        ax.legend(fontsize="small", loc="best")
+        return save_figure(fig, stem)
+
+
+def _draw_curves(ax, summary: pd.DataFrame, colors: dict, expert_level: float, random_level: float) -> None:
+    for method, rows in summary.groupby("method", sort=True):
+        is_reference = method == REFERENCE_METHOD
+        ax.plot(rows["timesteps"], rows["mean"], color=colors[method], ls="--" if is_reference else "-",
+                lw=1.6, label=f"{method} (n={rows['n'].max()})")
+        ax.fill_between(rows["timesteps"], rows["mean"] - rows["std"], rows["mean"] + rows["std"],
+                        color=colors[method], alpha=0.1 if is_reference else 0.2, lw=0)
+    for level, label, ls in ((expert_level, "expert", ":"), (random_level, "random", "-.")):
+        if np.isfinite(level):
+            ax.axhline(level, color="0.4", ls=ls, lw=1.2, label=label)
+
+
+def min_max(z: np.ndarray) -> np.ndarray:
+    """Scaled to [0, 1]; a constant panel becomes all zeros."""
+    span = z.max() - z.min()
+    return (z - z.min()) / span if span > 0 else np.zeros_like(z)
+
+
+def pendulum_grid(n: int = LANDSCAPE_GRID) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """theta in [-pi, pi] x theta_dot in [-8, 8]: meshgrids [n, n] and observations [n*n, 3]."""
+    theta, theta_dot = np.meshgrid(np.linspace(-np.pi, np.pi, n),
+                                   np.linspace(-PENDULUM_THETA_DOT_MAX, PENDULUM_THETA_DOT_MAX, n))
+    return theta, theta_dot, pendulum_obs(theta.ravel(), theta_dot.ravel())
+
+
+def landscape_jobs(ok: pd.DataFrame) -> pd.DataFrame:
+    """Per Pendulum method, its lowest-seed job with a reward.pt (the one a landscape panel shows)."""
+    pendulum = ok[(ok["env"] == "pendulum") & ok["path"].map(lambda p: (Path(p) / "reward.pt").is_file())]
+    return pendulum.sort_values(["method", "seed"]).groupby("method", sort=True).head(1).reset_index(drop=True)
+
+
+def _expert_theta(job_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    with np.load(job_dir / "demos.npz") as demos:
+        obs = demos["observations"].reshape(-1, demos["observations"].shape[-1])
+    obs = obs[:: max(1, len(obs) // MAX_EXPERT_MARKERS)]
+    return obs_to_theta(obs)
+
+
+def plot_reward_landscapes(panels: pd.DataFrame, stem: Path) -> list[Path]:
+    """True reward, then one panel per row of ``panels`` (from ``landscape_jobs``); each panel
+    min-max normalized, expert states of that panel's job as white crosses (the true-reward panel
+    shows the expert states of the lowest-seed job)."""
+    theta, theta_dot, obs = pendulum_grid()
+    fields = [("true reward", true_reward("pendulum", obs), Path(panels.sort_values("seed")["path"].iloc[0]))]
+    for job in panels.itertuples():
+        fields.append((f"{job.method} (seed {job.seed})",
+                       evaluate_reward(torch.jit.load(str(Path(job.path) / "reward.pt")), obs), Path(job.path)))
+    with paper_style():
+        fig = Figure(figsize=(2.4 * len(fields) + 0.6, 2.6))
+        axes = fig.subplots(1, len(fields), sharey=True, squeeze=False)[0]
+        _draw_landscapes(fig, axes, fields, theta.shape)
+        return save_figure(fig, stem)
+
+
+def _draw_landscapes(fig: Figure, axes, fields: list, shape: tuple) -> None:
+    extent = (-np.pi, np.pi, -PENDULUM_THETA_DOT_MAX, PENDULUM_THETA_DOT_MAX)
+    for ax, (title, reward, job_dir) in zip(axes, fields):
+        image = ax.imshow(min_max(reward.reshape(shape)), origin="lower", extent=extent, aspect="auto",
+                          cmap=COLORMAP, vmin=0.0, vmax=1.0)
+        expert_theta, expert_theta_dot = _expert_theta(job_dir)
+        ax.scatter(expert_theta, expert_theta_dot, marker="x", s=6, lw=0.5, color="white")
+        ax.set(title=title, xlabel=r"$\theta$ (rad)", xlim=extent[:2], ylim=extent[2:])
+        ax.grid(False)
+    axes[0].set_ylabel(r"$\dot\theta$ (rad/s)")
+    fig.colorbar(image, ax=list(axes), label="normalized reward", fraction=0.03, pad=0.02)

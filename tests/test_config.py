@@ -1,0 +1,71 @@
+"""Configuration: groups match the registries, bad values fail in one line before training."""
+
+from pathlib import Path
+
+import pytest
+
+from irlbench.algos import METHODS
+from irlbench.envs import ENVS
+from irlbench.errors import ConfigError
+from irlbench.run import config_dir
+from tests.helpers import compose_run
+
+CONF = Path(config_dir())
+
+
+def test_method_group_matches_registry():
+    assert {p.stem for p in (CONF / "method").glob("*.yaml")} == set(METHODS)
+
+
+def test_env_and_ppo_groups_match_registry():
+    assert {p.stem for p in (CONF / "env").glob("*.yaml")} == set(ENVS)
+    assert {p.stem for p in (CONF / "ppo").glob("*.yaml")} == set(ENVS)
+
+
+@pytest.mark.parametrize("name", sorted(METHODS))
+def test_every_method_composes_with_its_schema(name):
+    run = compose_run(f"method={name}")
+    assert isinstance(run.method, METHODS[name].config_class) and run.method.name == name
+
+
+def test_ppo_group_follows_env():
+    assert compose_run().ppo.gamma == 0.9  # RL Zoo's Pendulum setting
+
+
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("method.alpha=0", "method.alpha"),
+        ("method.alpha=-1", "method.alpha"),
+        ("method.updates_per_round=0", "method.updates_per_round"),
+        ("method.delta=-0.1", "method.delta"),
+        ("method.lambda_cross=0 method.temporal_weight=0", "method.lambda_cross + method.temporal_weight"),
+        ("experiment.total_timesteps=100", "experiment.total_timesteps"),
+        ("ppo.gamma=1.5", "ppo.gamma"),
+        ("demos.n_trajectories=0", "demos.n_trajectories"),
+    ],
+)
+def test_invalid_values_name_the_field(override, field):
+    with pytest.raises(ConfigError) as err:
+        compose_run(*override.split())
+    message = str(err.value)
+    assert field in message and "\n" not in message
+
+
+def test_cli_config_error_is_one_line_and_exits_2(cli):
+    run_dir, proc = cli("method.alpha=-1", check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == ["irlbench: invalid config: method.alpha must be > 0 (got -1.0)"]
+    assert not (run_dir / "summary.json").exists()
+
+
+def test_cli_unknown_method_lists_the_options(cli):
+    _, proc = cli("method=nope", check=False)
+    assert proc.returncode != 0
+    assert "method" in proc.stderr and "texb" in proc.stderr and "oracle" in proc.stderr
+
+
+def test_cli_wrong_type_is_refused_by_the_schema(cli):
+    _, proc = cli("method.alpha=abc", check=False)
+    assert proc.returncode != 0
+    assert "method.alpha" in proc.stderr and "could not be converted to Float" in proc.stderr
