@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from conftest import REPO, read_summary, run_cli
-from hydra import compose, initialize_config_dir
+from conftest import read_summary, run_cli
+from helpers import compose_run
 from imitation.util import networks
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
@@ -13,9 +13,9 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from irlbench.algos.base import MethodContext
 from irlbench.algos.gail import Gail
-from irlbench.config import register_configs, to_run_config
 from irlbench.demos import record_expert
 from irlbench.envs import ENVS
+from irlbench.errors import DivergenceError
 from irlbench.rewards import export_torchscript
 
 DISC_COLUMNS = ["loss_disc", "disc_acc", "disc_acc_expert", "disc_acc_gen", "disc_entropy"]
@@ -23,9 +23,7 @@ DISC_COLUMNS = ["loss_disc", "disc_acc", "disc_acc_expert", "disc_acc_gen", "dis
 
 def smoke_method(tmp_path, *overrides: str) -> tuple[Gail, PPO]:
     """A Gail method and PPO built as the trainer builds them, on the smoke budget."""
-    register_configs()
-    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
-        run = to_run_config(compose("config", overrides=["method=gail", "experiment=smoke", *overrides]))
+    run = compose_run("method=gail", *overrides)
     info = ENVS[run.env.name]
     venv = make_vec_env(info.gym_id, n_envs=run.ppo.n_envs, seed=run.seed, vec_env_cls=DummyVecEnv)
     context = MethodContext(demos=record_expert(run.env.name, run.demos.n_trajectories, run.seed),
@@ -42,13 +40,12 @@ def running_norm_stats(method: Gail) -> list[torch.Tensor]:
     return [norm.running_mean.clone(), norm.running_var.clone(), norm.count.clone()]
 
 
-def test_demo_batch_size_beyond_expert_transitions_is_a_config_error(tmp_path):
-    proc = run_cli(f"hydra.run.dir={tmp_path / 'run'}", "method=gail", "method.demo_batch_size=100000",
-                   cwd=tmp_path, check=False)
+def test_demo_batch_size_beyond_expert_transitions_is_a_config_error(cli):
+    run_dir, proc = cli("method=gail", "method.demo_batch_size=100000", check=False)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "method.demo_batch_size" in lines[0] and "800" in lines[0], proc.stderr
-    assert not (tmp_path / "run" / "summary.json").exists()  # refused before any training
+    assert not (run_dir / "summary.json").exists()  # refused before any training
 
 
 def test_rounds_are_ppo_rollouts_and_the_reward_is_what_ppo_gets(tmp_path):
@@ -123,3 +120,13 @@ def test_state_action_discriminator_runs(cli):
     assert read_summary(run_dir)["status"] == "ok"
     reward = torch.jit.load(str(run_dir / "reward.pt"))
     assert reward(torch.zeros(5, 3)).shape == (5,)
+
+
+# NaN logits: imitation's statistics raise a ValueError; inf logits in a single step: an inf mean loss
+@pytest.mark.parametrize("bad_logit, n_updates", [(np.nan, 8), (np.inf, 1)])
+def test_non_finite_discriminator_loss_is_a_divergence(tmp_path, bad_logit, n_updates):
+    method, ppo = smoke_method(tmp_path, f"method.n_disc_updates_per_round={n_updates}")
+    # bad logits in the discriminator's training steps only (PPO's first rollout stays finite)
+    method.discriminator.mlp.register_forward_hook(lambda mlp, _, out: out * bad_logit if mlp.training else None)
+    with pytest.raises(DivergenceError, match="GAIL discriminator loss at timestep 1024"):
+        method.learn(ppo, 2 * ppo.n_steps * ppo.n_envs, lambda model: pytest.fail("evaluated a diverged run"))

@@ -142,4 +142,9 @@ class Gail(Method):
                 raise DivergenceError("GAIL discriminator loss", ppo.num_timesteps)
             on_rollout_end(ppo)
 
-        gail.train(total_timesteps, callback=end_of_round)
+        try:
+            gail.train(total_timesteps, callback=end_of_round)
+        except ValueError as exc:  # NaN logits: torch's Bernoulli in imitation's disc statistics refuses them
+            if all(torch.isfinite(t).all() for t in self.discriminator.state_dict().values()):
+                raise
+            raise DivergenceError("GAIL discriminator loss", ppo.num_timesteps) from exc

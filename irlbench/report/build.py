@@ -10,7 +10,7 @@ import math
 import os
 import shlex
 import shutil
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +37,7 @@ class Tables:
     probability_of_improvement: pd.DataFrame
     recovery_per_job: pd.DataFrame
     reward_recovery: pd.DataFrame
-    landscape_jobs: pd.DataFrame = field(default_factory=pd.DataFrame)
+    landscape_jobs: pd.DataFrame
 
     @property
     def problems(self) -> pd.DataFrame:
@@ -60,11 +60,12 @@ def _ci(row) -> str:
 
 def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
     rows = aggregate[aggregate["env"] == env]
+    where = "over all envs" if env == stats.ALL_ENVS else f"on {env}"
     learned = rows[rows["method"] != stats.REFERENCE_METHOD].sort_values("iqm_normalized_score", ascending=False)
     lines = []
     if len(learned):
         best = learned.iloc[0]
-        line = (f"On {env}, the highest IQM normalized score among learned-reward methods is {best.method}'s "
+        line = (f"{where.capitalize()}, the highest IQM normalized score among learned-reward methods is {best.method}'s "
                 f"({best.iqm_normalized_score:.2f}, 95% CI {_ci(best)}, n={best.n_runs})")
         if len(learned) > 1:
             second = learned.iloc[1]
@@ -74,13 +75,13 @@ def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
         lines.append(line + ".")
     for ref in rows[rows["method"] == stats.REFERENCE_METHOD].itertuples():
         lines.append(f"The oracle (PPO on the true reward) reaches {ref.iqm_normalized_score:.2f} "
-                     f"(CI {_ci(ref)}, n={ref.n_runs}) on {env}.")
+                     f"(CI {_ci(ref)}, n={ref.n_runs}) {where}.")
     clear = rows[rows["ci_low"] > 0]["method"].tolist()
     unclear = rows[rows["ci_low"] <= 0]["method"].tolist()
     if clear:
-        lines.append(f"Clearly above random on {env} (CI lower bound > 0): {', '.join(clear)}.")
+        lines.append(f"Clearly above random {where} (CI lower bound > 0): {', '.join(clear)}.")
     if unclear:
-        lines.append(f"Not clearly above random on {env} (CI reaches 0 or below): {', '.join(unclear)}.")
+        lines.append(f"Not clearly above random {where} (CI reaches 0 or below): {', '.join(unclear)}.")
     return lines
 
 
@@ -89,9 +90,10 @@ def _improvement_summary(poi: pd.DataFrame) -> list[str]:
     for row in poi.itertuples():
         verdict = ("likely better" if row.ci_low > 0.5 else "likely worse" if row.ci_high < 0.5
                    else "inconclusive (CI contains 0.5)")
-        reference = " (the reference)" if row.over_is_reference else ""
-        lines.append(f"P({row.method} > {row.over}{reference}) on {row.env} = {row.probability_of_improvement:.2f}, "
-                     f"CI {_ci(row)} (n={row.n_runs} vs {row.n_runs_over}): {verdict}.")
+        reference = ", the reference" if row.over_is_reference else ""
+        where = "over all envs" if row.env == stats.ALL_ENVS else f"on {row.env}"
+        lines.append(f"P({row.method} > {row.over}) {where} = {row.probability_of_improvement:.2f}, "
+                     f"CI {_ci(row)} (n={row.n_runs} vs {row.n_runs_over}{reference}): {verdict}.")
     return lines
 
 
@@ -109,11 +111,13 @@ def _recovery_summary(reward_recovery: pd.DataFrame) -> list[str]:
 def _data_warnings(jobs: pd.DataFrame) -> list[str]:
     lines = []
     if jobs["experiment"].nunique() > 1:
-        lines.append(f"Warning: jobs of several experiments are pooled ({', '.join(sorted(jobs['experiment'].unique()))}).")
-    duplicated = jobs[jobs.duplicated(["method", "env", "seed", "experiment"], keep=False)]
-    if len(duplicated):
+        pooled = ", ".join(sorted(jobs["experiment"].unique()))
+        lines.append(f"Warning: jobs of several experiments are pooled ({pooled}).")
+    ok = ok_jobs(jobs)
+    duplicated = ok[ok.duplicated(["method", "env", "seed", "experiment"], keep=False)]
+    if len(duplicated):  # counted twice in every statistic
         keys = sorted({f"{r.method}/{r.env}/seed {r.seed}" for r in duplicated.itertuples()})
-        lines.append(f"Warning: the same method/env/seed appears in several job folders: {', '.join(keys)}.")
+        lines.append(f"Warning: the same method/env/seed finished in several job folders: {', '.join(keys)}.")
     return lines
 
 
@@ -122,14 +126,16 @@ def summary_lines(tables: Tables) -> list[str]:
     jobs, problems = tables.jobs, tables.problems
     counts = jobs["status"].value_counts()
     lines = [f"{len(jobs)} jobs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "diverged", "failed")) + "."]
-    for env in sorted(tables.aggregate["env"].unique()):
+    for env in sorted(tables.aggregate["env"].unique(), key=lambda e: (e == stats.ALL_ENVS, e)):
         lines += _env_summary(env, tables.aggregate)
     lines += _improvement_summary(tables.probability_of_improvement)
     if tables.probability_of_improvement.empty:
-        lines.append(f"No probability of improvement: {stats.TARGET_METHOD} has no finished job to compare.")
+        lines.append(f"No probability of improvement: it needs finished jobs of {stats.TARGET_METHOD} "
+                     "and of another method.")
     lines += _recovery_summary(tables.reward_recovery)
     for job in problems.itertuples():
-        lines.append(f"{job.status.capitalize()}: {job.method} on {job.env}, seed {job.seed}: {job.error}")
+        error = " ".join(str(job.error).split())  # one bullet per job, even for a multi-line traceback
+        lines.append(f"{job.status.capitalize()}: {job.method} on {job.env}, seed {job.seed}: {error}")
     return lines + _data_warnings(jobs)
 
 

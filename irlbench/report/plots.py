@@ -105,7 +105,8 @@ def pendulum_grid(n: int = LANDSCAPE_GRID) -> tuple[np.ndarray, np.ndarray, np.n
 
 def landscape_jobs(ok: pd.DataFrame) -> pd.DataFrame:
     """Per Pendulum method, its lowest-seed job with a reward.pt (the one a landscape panel shows)."""
-    pendulum = ok[(ok["env"] == "pendulum") & ok["path"].map(lambda p: (Path(p) / "reward.pt").is_file())]
+    has_reward = np.array([(Path(p) / "reward.pt").is_file() for p in ok["path"]], dtype=bool)
+    pendulum = ok[(ok["env"] == "pendulum").to_numpy(dtype=bool) & has_reward]
     return pendulum.sort_values(["method", "seed"]).groupby("method", sort=True).head(1).reset_index(drop=True)
 
 
@@ -120,7 +121,7 @@ def plot_reward_landscapes(panels: pd.DataFrame, stem: Path) -> list[Path]:
     """True reward, then one panel per row of ``panels`` (from ``landscape_jobs``); each panel
     min-max normalized, expert states of that panel's job as white crosses (the true-reward panel
     shows the expert states of the lowest-seed job)."""
-    theta, theta_dot, obs = pendulum_grid()
+    theta, _, obs = pendulum_grid()
     fields = [("true reward", true_reward("pendulum", obs), Path(panels.sort_values("seed")["path"].iloc[0]))]
     for job in panels.itertuples():
         fields.append((f"{job.method} (seed {job.seed})",

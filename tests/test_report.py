@@ -1,0 +1,177 @@
+"""The comparison report: statistics on hand values, and reports built from a real tiny sweep."""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from conftest import REPO
+from irlbench.report import ReportError, build_report
+from irlbench.report.build import markdown_table
+from irlbench.report.hydra_callback import BuildReport
+from irlbench.report.plots import mean_std_over_seeds
+from irlbench.report.recovery import epic_distance, pearson, spearman, uniform_states
+from irlbench.report.stats import iqm, normalized_score
+
+REPS = 200  # bootstrap replications: enough to exercise the CIs, fast
+
+
+# -- statistics on hand values ---------------------------------------------------------------------
+def test_epic_distance_is_zero_for_positive_affine_and_one_for_sign_flip():
+    r = np.random.default_rng(0).normal(size=500)
+    assert epic_distance(2 * r + 3, r) == pytest.approx(0.0, abs=1e-6)
+    assert epic_distance(-r, r) == pytest.approx(1.0)
+    assert math.isnan(epic_distance(np.ones(10), np.arange(10.0)))  # a constant reward has no direction
+
+
+def test_correlations():
+    x = np.arange(10.0)
+    assert pearson(x, 3 * x - 1) == pytest.approx(1.0)
+    assert spearman(x, x**3) == pytest.approx(1.0)  # monotone, not linear
+    assert pearson(x, x**3) < 1.0
+
+
+def test_coverage_states():
+    rng = np.random.default_rng(0)
+    pendulum = uniform_states("pendulum", np.zeros((1, 3)), rng, n=1000)
+    assert np.allclose(np.hypot(pendulum[:, 0], pendulum[:, 1]), 1.0) and np.abs(pendulum[:, 2]).max() <= 8.0
+    visited = np.array([[0.0, -1.0], [2.0, 1.0]])  # unbounded observation box: the visited states' box
+    other = uniform_states("tiago_reach", visited, rng, n=1000)
+    assert (other >= visited.min(axis=0)).all() and (other <= visited.max(axis=0)).all()
+
+
+def test_iqm_is_the_mean_of_the_middle_half():
+    assert iqm([1, 2, 3, 4, 5, 6, 7, 100]) == pytest.approx(4.5)  # mean of 3, 4, 5, 6
+    assert iqm([2.0]) == 2.0
+    assert math.isnan(iqm([]))
+
+
+def test_normalized_score():
+    assert normalized_score(-500.0, -1000.0, 0.0) == pytest.approx(0.5)
+    assert normalized_score(-1000.0, -1000.0, 0.0) == pytest.approx(0.0)
+    assert normalized_score(0.0, -1000.0, 0.0) == pytest.approx(1.0)
+    assert np.isnan(normalized_score(1.0, 5.0, 5.0))  # no gap between random and expert: undefined
+
+
+def test_curves_interpolate_seeds_onto_common_timesteps_without_extrapolating():
+    curves = pd.DataFrame({"method": "m", "path": ["a", "a", "b", "b", "b"], "timesteps": [0, 100, 0, 50, 200],
+                           "eval_return_mean": [0.0, 10.0, 0.0, 5.0, 20.0]})
+    summary = mean_std_over_seeds(curves).set_index("timesteps")
+    assert list(summary.index) == [0, 50, 100, 200]
+    assert summary.loc[50, "mean"] == pytest.approx(5.0)  # seed a interpolated to 5 at t=50
+    assert summary.loc[100, "mean"] == pytest.approx((10.0 + 10.0) / 2)
+    assert summary.loc[200, "n"] == 1 and summary.loc[200, "mean"] == pytest.approx(20.0)
+
+
+def test_markdown_table_escapes_cells():
+    table = markdown_table(pd.DataFrame({"error": ["a | b\nc"], "x": [float("nan")]}))
+    assert "a \\| b c" in table and "n/a" in table
+
+
+# -- reports from a real sweep -----------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory) -> Path:
+    """texb and oracle, seeds 0 and 1, smoke budget: one real multirun per test session."""
+    root = tmp_path_factory.mktemp("report_sweep")
+    # conftest's run_cli puts overrides before any flag, and Hydra wants -m first: same call, -m first.
+    args = [sys.executable, "-m", "irlbench.run", "-m", "method=texb,oracle", "seed=0,1", "experiment=smoke",
+            "progress_bar=false", f"hydra.sweep.dir={root / 'sweep'}", f"demos.cache_dir={root / 'demos'}"]
+    proc = subprocess.run(args, cwd=root, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert proc.returncode == 0, proc.stderr
+    return root / "sweep"
+
+
+def _read(out: Path, name: str) -> pd.DataFrame:
+    return pd.read_csv(out / name)
+
+
+def test_report_cli_on_a_real_sweep(sweep, tmp_path):
+    out = tmp_path / "report"
+    args = [sys.executable, "-m", "irlbench.report", str(sweep), "--out", str(out), "--reps", str(REPS)]
+    proc = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert proc.returncode == 0, proc.stderr
+    for name in ("report.md", "jobs.csv", "final_performance.csv", "reward_recovery.csv", "aggregate.csv",
+                 "figures/learning_curves_pendulum.png", "figures/learning_curves_pendulum.pdf",
+                 "figures/reward_landscapes_pendulum.png", "figures/reward_landscapes_pendulum.pdf"):
+        assert (out / name).is_file(), name
+    jobs = _read(out, "jobs.csv")
+    assert sorted(zip(jobs["method"], jobs["seed"])) == [("oracle", 0), ("oracle", 1), ("texb", 0), ("texb", 1)]
+    final = _read(out, "final_performance.csv")
+    assert sorted(final["method"]) == ["oracle", "texb"] and (final["n"] == 2).all()
+    recovery = _read(out, "reward_recovery.csv")
+    assert len(recovery) == 4 * 3  # every job with reward.pt, on the uniform, expert and agent states
+    oracle = recovery[recovery["method"] == "oracle"]
+    assert np.allclose(oracle["pearson"], 1.0, atol=1e-5) and np.allclose(oracle["epic"], 0.0, atol=1e-3)
+    aggregate = _read(out, "aggregate.csv")
+    assert sorted(aggregate["method"]) == ["oracle", "texb"]
+    assert (aggregate["ci_low"] <= aggregate["iqm_normalized_score"]).all()
+    assert (aggregate["iqm_normalized_score"] <= aggregate["ci_high"]).all()
+    report = (out / "report.md").read_text()
+    assert f"python -m irlbench.report {sweep} --out {out}" in report and f"`{sweep}`" in report
+    for heading in ("## 1. Jobs", "## 2. Learning curves", "## 3. Reward landscapes", "## 4. Reward recovery",
+                    "## 5. Final performance", "P(texb > oracle)"):
+        assert heading in report
+
+
+def _add_job(sweep_dir: Path, template: Path, **changes) -> Path:
+    """A job folder copied from ``template`` whose summary.json says what ``changes`` say."""
+    job = sweep_dir / f"crafted_{changes['status']}"
+    shutil.copytree(template, job)
+    summary = json.loads((job / "summary.json").read_text())
+    summary.update(changes)
+    summary.pop("final")
+    for artifact in ("reward.pt", "eval_rollouts.npz", "policy.zip"):
+        (job / artifact).unlink()
+    (job / "summary.json").write_text(json.dumps(summary))
+    return job
+
+
+def test_report_lists_failed_and_diverged_jobs_from_several_folders(sweep, tmp_path):
+    extra = tmp_path / "extra_sweep"
+    template = next(sweep.glob("**/summary.json")).parent
+    _add_job(extra, template, status="failed", seed=7, error="RuntimeError: simulated crash")
+    _add_job(extra, template, status="diverged", seed=8, error="learned reward is not finite",
+             diverged_at_timestep=2048)
+    report = build_report([sweep, extra], tmp_path / "out", reps=REPS).read_text()
+    assert "RuntimeError: simulated crash" in report and "learned reward is not finite" in report
+    assert "6 jobs: 4 ok, 1 diverged, 1 failed." in report
+    final = _read(tmp_path / "out", "final_performance.csv")
+    assert (final["n"] == 2).all()  # only ok jobs enter statistics
+
+
+def test_report_of_a_sweep_where_every_job_failed(sweep, tmp_path):
+    only_failed = tmp_path / "failed_sweep"
+    job = _add_job(only_failed, next(sweep.glob("**/summary.json")).parent, status="failed", error="OSError: x")
+    summary = json.loads((job / "summary.json").read_text())
+    summary.pop("reference")  # a job that failed before its reference levels were measured
+    (job / "summary.json").write_text(json.dumps(summary))
+    report = build_report([only_failed], tmp_path / "out", reps=REPS).read_text()
+    assert "OSError: x" in report and "1 jobs: 0 ok, 0 diverged, 1 failed." in report
+
+
+def test_report_refuses_to_replace_a_folder_that_is_not_a_report(sweep, tmp_path):
+    (tmp_path / "precious.txt").write_text("keep me")
+    with pytest.raises(ReportError, match="not a report folder"):
+        build_report([sweep], tmp_path, reps=REPS)
+    assert (tmp_path / "precious.txt").read_text() == "keep me"
+
+
+def test_hydra_callback_builds_the_sweep_report_and_never_raises(sweep, tmp_path, caplog):
+    copy = tmp_path / "sweep"
+    shutil.copytree(sweep, copy)
+    BuildReport().on_multirun_end(OmegaConf.create({"hydra": {"sweep": {"dir": str(copy)}}}))
+    assert (copy / "report" / "report.md").is_file()
+    with caplog.at_level(logging.ERROR):
+        BuildReport().on_multirun_end(OmegaConf.create({"hydra": {"sweep": {"dir": str(tmp_path / "empty")}}}))
+    assert "could not build the sweep report" in caplog.text

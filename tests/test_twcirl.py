@@ -1,0 +1,130 @@
+"""TW-CIRL: time weights by hand, labels from is_success only, episodes from PPO, the CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+
+import irlbench.envs  # noqa: F401  (registers irlbench/Pendulum-v1)
+from irlbench.algos.base import MethodContext
+from irlbench.algos.episodes import Episode, EpisodeCollector
+from irlbench.algos.twcirl import TwCirl, TwcirlConfig, time_weights
+from irlbench.demos import Demonstrations
+from irlbench.envs import ENVS
+from irlbench.errors import DivergenceError
+
+
+def hand_weight(t: int, T: int, alpha: float) -> float:
+    f = (math.exp(alpha * t) - 1) / (math.exp(alpha * T) - 1)
+    return 1 - (1 - f) ** t
+
+
+@pytest.mark.parametrize("alpha, T", [(0.02, 200), (0.05, 200), (0.1, 100), (1.0, 10)])
+def test_time_weights_match_the_formula(alpha, T):
+    expected = [hand_weight(t, T, alpha) for t in range(T)]
+    np.testing.assert_allclose(time_weights(T, alpha), expected, rtol=1e-9, atol=1e-12)
+
+
+def test_time_weights_reproduce_the_notes():
+    # NOTES.md, T = 200: alpha .02 -> w(25, 50, 100, 150) = .26, .80, 1, 1; alpha .05 -> .003, .025, .49, 1
+    np.testing.assert_allclose(time_weights(200, 0.02)[[25, 50, 100, 150]], [0.26, 0.80, 1, 1], atol=0.005)
+    np.testing.assert_allclose(time_weights(200, 0.05)[[25, 50, 100, 150]], [0.003, 0.025, 0.49, 1], atol=0.005)
+    # by hand: T = 2, alpha = ln 2: f(1) = (2 - 1) / (4 - 1) = 1/3, w(1) = 1 - (2/3)^1 = 1/3; w(0) = 0
+    np.testing.assert_allclose(time_weights(2, math.log(2)), [0.0, 1 / 3])
+    assert np.isfinite(time_weights(10_000, 1.0)).all()  # e^(alpha T) would overflow
+
+
+def _method(**overrides) -> TwCirl:
+    rng = np.random.default_rng(0)
+    n, horizon = 2, 10
+    demos = Demonstrations(env_id="x", observations=rng.normal(size=(n, horizon + 1, 3)).astype(np.float32),
+                           actions=np.zeros((n, horizon, 1), np.float32), returns=np.zeros(n),
+                           successes=np.zeros(n, bool))
+    box = gym.spaces.Box(-np.inf, np.inf, (3,))
+    context = MethodContext(demos=demos, observation_space=box, action_space=box, env_info=ENVS["pendulum"],
+                            run=None, out_dir=None, seed=0)
+    return TwCirl(TwcirlConfig(**overrides), context)
+
+
+def test_labels_come_from_is_success():
+    method = _method(updates_per_round=300)
+    weights = time_weights(10, method.config.alpha)
+    success = Episode(np.full((10, 3), 2.0, np.float32), success=True)
+    failure = Episode(np.full((10, 3), -2.0, np.float32), success=False)
+    method.update([success, failure], num_timesteps=20)
+    (_, success_labels), (_, failure_labels) = method.agent
+    np.testing.assert_allclose(success_labels, weights)
+    np.testing.assert_allclose(failure_labels, -weights)
+    # demos count as successes whatever their recorded flag (all False here)
+    assert all((labels >= 0).all() for _, labels in method.expert)
+    assert method.latest_losses["twcirl_success_fraction"] == 0.5
+    with torch.no_grad():
+        rewards = method.model(torch.tensor([[2.0] * 3, [-2.0] * 3]))
+    assert rewards[0] > rewards[1]
+
+
+def test_dataset_keeps_the_demos_and_the_most_recent_agent_episodes():
+    method = _method(max_trajectories=2, updates_per_round=1)
+    episodes = [Episode(np.full((10, 3), float(k), np.float32), success=False) for k in range(3)]
+    method.update(episodes, num_timesteps=30)
+    assert [states[0, 0] for states, _ in method.agent] == [1.0, 2.0]
+    assert len(method.expert) == 2
+
+
+def test_non_finite_loss_raises_divergence():
+    method = _method(updates_per_round=1)
+    with torch.no_grad():
+        method.model.head.bias.fill_(float("nan"))
+    with pytest.raises(DivergenceError, match="at timestep 7"):
+        method.fit(num_timesteps=7)
+
+
+def test_episode_collector_assembles_whole_episodes_across_rollouts():
+    episodes, calls = [], []
+
+    def update(new, num_timesteps):
+        episodes.extend(new)
+        calls.append(num_timesteps)
+
+    env = make_vec_env("irlbench/Pendulum-v1", n_envs=2, seed=0)
+    ppo = PPO("MlpPolicy", env, n_steps=150, batch_size=100, n_epochs=1, seed=0)
+    ppo.learn(900, callback=EpisodeCollector(update, every=1))  # rollouts end mid-episode
+    assert len(episodes) == 4 and calls == [600, 900]  # the first rollout (300 steps) completes none
+    for episode in episodes:
+        assert episode.states.shape == (200, 3) and isinstance(episode.success, bool)
+        # consecutive Pendulum states: theta_{t+1} = theta_t + theta_dot_{t+1} dt (no state lost or doubled)
+        theta = np.arctan2(episode.states[:, 1], episode.states[:, 0])
+        gap = np.angle(np.exp(1j * (theta[1:] - theta[:-1] - 0.05 * episode.states[1:, 2])))
+        np.testing.assert_allclose(gap, 0, atol=1e-4)
+
+
+def _metrics_without_time(run_dir) -> pd.DataFrame:
+    return pd.read_csv(run_dir / "metrics.csv").drop(columns="wall_time_s")
+
+
+def test_cli_smoke_run_is_ok_deterministic_and_exports_the_reward(cli):
+    overrides = ("method=twcirl", "method.update_every=1024")
+    run_dir, _ = cli(*overrides)
+    assert json.loads((run_dir / "summary.json").read_text())["status"] == "ok"
+    metrics = _metrics_without_time(run_dir)
+    assert {"loss_mse", "twcirl_agent_trajectories", "twcirl_success_fraction"} <= set(metrics.columns)
+    assert metrics["twcirl_agent_trajectories"].iloc[-1] > 0  # at least one refit on agent episodes
+    reward = torch.jit.load(str(run_dir / "reward.pt"))
+    out = reward(torch.randn(5, 3, dtype=torch.float32))
+    assert out.shape == (5,) and torch.isfinite(out).all()
+    again, _ = cli(*overrides)
+    pd.testing.assert_frame_equal(metrics, _metrics_without_time(again))
+
+
+def test_cli_rejects_a_bad_value_in_one_line(cli):
+    _, proc = cli("method=twcirl", "method.alpha=0", check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == ["irlbench: invalid config: method.alpha must be > 0 (got 0.0)"]
