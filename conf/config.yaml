@@ -16,6 +16,9 @@ resume: true            # skip jobs whose summary.json says ok for the same conf
 sweep_name: ${env.name}-${experiment.name}
 
 hydra:
+  callbacks:
+    report:  # a sweep ends with its report in <sweep dir>/report/ (python -m irlbench.report)
+      _target_: irlbench.report.hydra_callback.BuildReport
   run:
     dir: outputs/${env.name}/${method.name}/seed${seed}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
@@ -25,4 +28,4 @@ hydra:
     chdir: false
     config:
       override_dirname:
-        exclude_keys: [sweep_name, progress_bar, resume, torch_threads, logger, hydra.launcher.n_jobs]
+        exclude_keys: [sweep_name, progress_bar, resume, torch_threads, logger, demos.cache_dir]

@@ -13,7 +13,7 @@ from irlbench.config import LoggerConfig
 
 class MetricsLog:
     def __init__(self, path: Path, logger: LoggerConfig, run_name: str, group: str, config: dict,
-                 total_timesteps: int, progress_bar: bool):
+                 total_timesteps: int, progress_bar: bool, wandb_dir: Path):
         self.path = path
         self.rows: list[dict] = []
         self.wandb_run = None
@@ -22,7 +22,7 @@ class MetricsLog:
 
             self.wandb_run = wandb.init(
                 project=logger.wandb.project, entity=logger.wandb.entity, group=logger.wandb.group or group,
-                name=run_name, mode=logger.wandb.mode, dir=str(path.parent), config=config, reinit=True,
+                name=run_name, mode=logger.wandb.mode, dir=str(wandb_dir), config=config, reinit=True,
             )
         self.bar = tqdm(total=total_timesteps, desc=run_name, unit="step", disable=not progress_bar,
                         dynamic_ncols=True)

@@ -173,7 +173,7 @@ class Job:
                    "diverged_at_timestep": None, "timesteps_done": 0}
         self.metrics = MetricsLog(self.staging / "metrics.csv", run.logger, f"{run.method.name}-{run.env.name}-s{run.seed}",
                                   run.sweep_name, asdict(run), run.experiment.total_timesteps,
-                                  run.progress_bar)
+                                  run.progress_bar, wandb_dir=self.out_dir)
         ppo = None
         try:
             method, ppo = self._setup()

@@ -26,22 +26,52 @@ print(out.tolist())
 """
 
 
+# Columns each method adds to metrics.csv, and overrides so that its reward updates within smoke budgets.
+METHOD_COLUMNS = {
+    "texb": {"loss_temporal", "loss_separation", "loss_total"},
+    "gail": {"loss_disc", "disc_acc", "disc_acc_expert", "disc_acc_gen"},
+    "exbal": {"exbal_w_norm", "exbal_iteration"},
+    "twcirl": {"loss_mse", "twcirl_agent_trajectories", "twcirl_success_fraction"},
+    "oracle": set(),
+}
+SMOKE_OVERRIDES = {"exbal": ["method.update_every=1024"], "twcirl": ["method.update_every=1024"]}
+
+
+def metrics_without_time(run_dir) -> pd.DataFrame:
+    return pd.read_csv(run_dir / "metrics.csv").drop(columns="wall_time_s")
+
+
+def test_every_registered_method_is_covered():
+    assert set(METHOD_COLUMNS) == set(METHODS)
+
+
 @pytest.mark.parametrize("method", sorted(METHODS))
-def test_smoke_run_writes_every_artifact(cli, method, tmp_path):
-    run_dir, _ = cli(f"method={method}")
+def test_smoke_run_writes_every_artifact_and_repeats_exactly(cli, method, tmp_path):
+    overrides = [f"method={method}", *SMOKE_OVERRIDES.get(method, [])]
+    run_dir, _ = cli(*overrides)
     summary = read_summary(run_dir)
     assert summary["status"] == "ok", summary["error"]
-    assert {summary["method"], summary["env"], summary["seed"]} == {method, "pendulum", 0}
+    assert (summary["method"], summary["env"], summary["seed"]) == (method, "pendulum", 0)
     assert summary["git_revision"] and summary["wall_time_s"] > 0
     for name in ARTIFACTS:
         assert (run_dir / name).is_file(), name
     assert not (run_dir / "partial").exists()
-    metrics = pd.read_csv(run_dir / "metrics.csv")
+    metrics = metrics_without_time(run_dir)
     assert metrics["timesteps"].iloc[0] == 0 and metrics["timesteps"].iloc[-1] == summary["timesteps_done"]
     assert np.isfinite(metrics["eval_return_mean"]).all()
+    assert METHOD_COLUMNS[method] <= set(metrics.columns)
+    assert all(metrics[column].notna().any() for column in METHOD_COLUMNS[method])  # the reward did update
     proc = subprocess.run([sys.executable, "-c", STANDALONE_LOAD, str(run_dir / "reward.pt"), "3"],
                           capture_output=True, text=True, cwd=tmp_path, env={**os.environ, "PYTHONPATH": ""})
     assert proc.returncode == 0, proc.stderr
+    again, _ = cli(*overrides)
+    pd.testing.assert_frame_equal(metrics, metrics_without_time(again))
+
+
+def test_another_seed_gives_other_results(cli):
+    first, _ = cli("method=oracle", "seed=3")
+    second, _ = cli("method=oracle", "seed=4")
+    assert not metrics_without_time(first).equals(metrics_without_time(second))
 
 
 def test_exported_reward_equals_the_trained_model(cli):
@@ -54,22 +84,6 @@ def test_exported_reward_equals_the_trained_model(cli):
     model.load_state_dict(torch.load(run_dir / "reward_model.pt"))
     with torch.no_grad():
         np.testing.assert_allclose(torch.jit.load(run_dir / "reward.pt")(states), model(states), rtol=1e-5, atol=1e-6)
-
-
-def test_texb_logs_its_losses_and_never_sees_the_true_reward(cli):
-    run_dir, _ = cli("method=texb")
-    metrics = pd.read_csv(run_dir / "metrics.csv")
-    assert {"loss_temporal", "loss_separation", "loss_total"} <= set(metrics.columns)
-    assert metrics["loss_total"].notna().any()
-
-
-def test_same_seed_gives_identical_metrics(cli):
-    first, _ = cli("method=texb", "seed=3")
-    second, _ = cli("method=texb", "seed=3")
-    a, b = (pd.read_csv(d / "metrics.csv").drop(columns="wall_time_s") for d in (first, second))
-    pd.testing.assert_frame_equal(a, b)
-    other, _ = cli("method=texb", "seed=4")
-    assert not pd.read_csv(other / "metrics.csv").drop(columns="wall_time_s").equals(a)
 
 
 def test_resume_skips_a_finished_job(cli, tmp_path):
@@ -90,3 +104,12 @@ def test_non_finite_loss_is_recorded_as_diverged(tmp_path, monkeypatch):
     on_disk = json.loads((tmp_path / "job" / "summary.json").read_text())
     assert on_disk["status"] == "diverged" and "TEXB reward loss" in on_disk["error"]
     assert not (tmp_path / "job" / "reward.pt").exists()  # no artifact of a diverged model
+
+
+def test_wandb_logger_runs_offline_without_an_account(cli, monkeypatch):
+    monkeypatch.setenv("WANDB_MODE", "offline")
+    monkeypatch.delenv("WANDB_API_KEY", raising=False)
+    run_dir, _ = cli("method=oracle", "logger=wandb")
+    assert read_summary(run_dir)["status"] == "ok"
+    (offline_run,) = (run_dir / "wandb").glob("offline-run-*")
+    assert any(offline_run.glob("*.wandb"))

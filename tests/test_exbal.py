@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import json
 
 import numpy as np
-import pandas as pd
 import pytest
-import torch
 
 from irlbench.algos.exbal import expert_centres, feature_expectations, median_pairwise_distance, projection_step
 from irlbench.demos import Demonstrations
@@ -59,24 +56,6 @@ def test_sigma_is_the_median_distance_between_distinct_centres():
     assert median_pairwise_distance(points) == pytest.approx(4.0)
     # the origin twice more: its coincident pairs do not count (else the median would be 3.5)
     assert median_pairwise_distance(np.vstack([points, [[0.0, 0.0]] * 2])) == pytest.approx(4.0)
-
-
-def _metrics_without_time(run_dir) -> pd.DataFrame:
-    return pd.read_csv(run_dir / "metrics.csv").drop(columns="wall_time_s")
-
-
-def test_cli_smoke_run_is_ok_deterministic_and_exports_the_reward(cli):
-    overrides = ("method=exbal", "method.update_every=1024")
-    run_dir, _ = cli(*overrides)
-    assert json.loads((run_dir / "summary.json").read_text())["status"] == "ok"
-    metrics = _metrics_without_time(run_dir)
-    assert {"exbal_w_norm", "exbal_iteration"} <= set(metrics.columns)
-    assert metrics["exbal_iteration"].iloc[-1] >= 1 and metrics["exbal_w_norm"].iloc[-1] > 0
-    reward = torch.jit.load(str(run_dir / "reward.pt"))
-    out = reward(torch.randn(5, 3, dtype=torch.float32))
-    assert out.shape == (5,) and torch.isfinite(out).all()
-    again, _ = cli(*overrides)
-    pd.testing.assert_frame_equal(metrics, _metrics_without_time(again))
 
 
 def test_cli_rejects_a_bad_value_in_one_line(cli):

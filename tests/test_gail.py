@@ -107,14 +107,6 @@ def test_smoke_run_exports_the_discriminator_reward(state_only_run):
                                metrics[["learned_reward_mean", "learned_reward_std"]].iloc[-1], rtol=1e-5)
 
 
-def test_same_seed_gives_identical_metrics(state_only_run):
-    run_cli(f"hydra.run.dir={state_only_run / 'again'}", f"demos.cache_dir={state_only_run / 'demos'}",
-            "method=gail", cwd=state_only_run)
-    first, again = (pd.read_csv(state_only_run / name / "metrics.csv").drop(columns="wall_time_s")
-                    for name in ("run", "again"))
-    pd.testing.assert_frame_equal(first, again)
-
-
 def test_state_action_discriminator_runs(cli):
     run_dir, _ = cli("method=gail", "method.use_action=true")
     assert read_summary(run_dir)["status"] == "ok"

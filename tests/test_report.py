@@ -175,3 +175,12 @@ def test_hydra_callback_builds_the_sweep_report_and_never_raises(sweep, tmp_path
     with caplog.at_level(logging.ERROR):
         BuildReport().on_multirun_end(OmegaConf.create({"hydra": {"sweep": {"dir": str(tmp_path / "empty")}}}))
     assert "could not build the sweep report" in caplog.text
+
+
+def test_ablation_variants_are_labelled_not_pooled():
+    from irlbench.report.collect import variant_label
+
+    assert variant_label("texb", ["method=texb", "seed=0", "env=pendulum"]) == "texb"
+    assert variant_label("texb", ["method.alpha=0.2", "seed=1", "demos.cache_dir=/tmp/x"]) == "texb[alpha=0.2]"
+    assert variant_label("gail", ["demos.n_trajectories=5", "method.use_action=true"]) == \
+        "gail[n_trajectories=5, use_action=true]"

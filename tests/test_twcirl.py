@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 import gymnasium as gym
 import numpy as np
-import pandas as pd
 import pytest
 import torch
 from stable_baselines3 import PPO
@@ -104,24 +102,6 @@ def test_episode_collector_assembles_whole_episodes_across_rollouts():
         theta = np.arctan2(episode.states[:, 1], episode.states[:, 0])
         gap = np.angle(np.exp(1j * (theta[1:] - theta[:-1] - 0.05 * episode.states[1:, 2])))
         np.testing.assert_allclose(gap, 0, atol=1e-4)
-
-
-def _metrics_without_time(run_dir) -> pd.DataFrame:
-    return pd.read_csv(run_dir / "metrics.csv").drop(columns="wall_time_s")
-
-
-def test_cli_smoke_run_is_ok_deterministic_and_exports_the_reward(cli):
-    overrides = ("method=twcirl", "method.update_every=1024")
-    run_dir, _ = cli(*overrides)
-    assert json.loads((run_dir / "summary.json").read_text())["status"] == "ok"
-    metrics = _metrics_without_time(run_dir)
-    assert {"loss_mse", "twcirl_agent_trajectories", "twcirl_success_fraction"} <= set(metrics.columns)
-    assert metrics["twcirl_agent_trajectories"].iloc[-1] > 0  # at least one refit on agent episodes
-    reward = torch.jit.load(str(run_dir / "reward.pt"))
-    out = reward(torch.randn(5, 3, dtype=torch.float32))
-    assert out.shape == (5,) and torch.isfinite(out).all()
-    again, _ = cli(*overrides)
-    pd.testing.assert_frame_equal(metrics, _metrics_without_time(again))
 
 
 def test_cli_rejects_a_bad_value_in_one_line(cli):

@@ -7,11 +7,25 @@ bottoms, base_link sits at floor level).
 
 Targets: position uniform in x in [0.60, 0.75] m, y in [-0.30, 0.00] m, z in [0.65, 0.85] m
 (base_link frame); orientation = a rotation vector drawn uniformly per axis in
-[-target_rot_range, target_rot_range] applied to the nominal gripper orientation. The
-end-effector site is defined so that the nominal orientation -- gripper pointing forward
-along +x, fingers closing horizontally -- is the identity, which keeps every rotation vector
-far from the pi wrap-around. The default range is pi/6 per axis: with pi/4 per axis about
-one target in six is out of reach of the TIAGo arm (joint limits), even for global IK.
+[-target_rot_range, target_rot_range], applied (base frame, left-multiplied) to the nominal
+gripper orientation. The end-effector site is defined so that the nominal orientation is the
+identity, which keeps every rotation vector far from the pi wrap-around.
+
+Nominal configuration, chosen with ``python -m irlbench.bench reach`` (offline IK scan) and
+``python -m irlbench.bench expert``: torso lift 0.25 m (range [0, 0.35]); nominal gripper
+orientation ``NOMINAL_EE_ROTVEC`` = Rz(0.8) Ry(0.35) Rx(-0.6) of "pointing along +x, fingers
+closing horizontally": turned 0.8 rad inwards (towards +y), tilted 0.35 rad down, rolled -0.6 rad
+about the approach axis, which roughly lines the gripper up with the forearm; nominal arm pose by
+IK for the box centre at that orientation (farthest from the joint limits out of 8 IK starts).
+Of 25+ candidates (torso 0.15/0.25/0.35, tilt 0-1.05, roll -1.2..1.2, yaw -0.4..0.8) this one
+gave the best scripted-expert results.
+
+Orientation range: the spec's pi/4 per axis does not fit the TIAGo arm. Measured (seeds 0..199,
+IK from the nominal pose plus 6 random starts, reach = 5 mm / 0.02 rad): the best nominal reaches
+87-93 % of uniform targets at pi/4, 94-95 % at pi/5 and 98.5 % at pi/6; the scripted expert
+(seeds 0..99) succeeds on 80 % at pi/4, 88 % at pi/5 and 94 % at pi/6. Failures sit against the
+wrist-pitch limit (arm_right_6_joint, +-1.41 rad) and the upper-arm roll limit
+(arm_right_3_joint). The default range is therefore pi/6 per axis.
 
 Control: an action is an end-effector pose increment (dx, dy, dz, droll, dpitch, dyaw) in
 [-1, 1]^6, scaled by ``max_pos_step`` / ``max_rot_step`` and applied in the base frame
@@ -43,19 +57,22 @@ TARGET_POS_LOW = np.array([0.60, -0.30, 0.65])
 TARGET_POS_HIGH = np.array([0.75, 0.00, 0.85])
 
 ARM_JOINTS = tuple(f"arm_right_{i}_joint" for i in range(1, 8))
-# Found by IK for the box centre at the identity orientation; >= 0.36 rad from every limit.
-NOMINAL_ARM_QPOS = np.array([1.202, 0.980, 0.808, 1.913, 1.180, 0.957, -0.900])
+# Found by IK for the box centre at the nominal orientation; >= 0.29 rad from every limit.
+NOMINAL_ARM_QPOS = np.array([1.136, 0.929, 0.478, 1.586, -0.546, -1.116, 0.366])
 NOMINAL_HELD_QPOS = {
-    "torso_lift_joint": 0.15,
+    "torso_lift_joint": 0.25,  # m, range [0, 0.35]
     "gripper_right_left_finger_joint": 0.04,  # open, clear of the 0.045 limit
     "gripper_right_right_finger_joint": 0.04,
 }  # every other held joint (head, left arm, left gripper) stays at 0
 
 EE_SITE = "ee"
-# Between the fingertips, 0.23 m along arm_right_7_link's z axis; its x axis is the approach
-# direction, so the site frame is the identity when the gripper points along base +x.
+# Between the fingertips, 0.23 m along arm_right_7_link's z axis. In the frame FORWARD_QUAT the
+# x axis is the approach direction, i.e. it is the identity when the gripper points along base +x
+# with the fingers closing horizontally.
 EE_SITE_POS = (0.0, 0.0, 0.23)
-EE_SITE_QUAT = (0.5, 0.5, -0.5, 0.5)
+FORWARD_QUAT = np.array([0.5, 0.5, -0.5, 0.5])
+# Nominal gripper orientation (base frame): Rz(0.8) @ Ry(0.35) @ Rx(-0.6) applied to "forward".
+NOMINAL_EE_ROTVEC = np.array([-0.7019, 0.0841, 0.8726])
 
 ROT_WEIGHT = 0.1
 
@@ -81,7 +98,7 @@ def build_tiago_model() -> mujoco.MjModel:
     """The reach scene: fixed base, end-effector site, mocap target marker, gravity compensation."""
     spec = load_tiago_spec()
     spec.delete(spec.joint("reference"))  # with a free base the robot falls
-    spec.body("arm_right_7_link").add_site(name=EE_SITE, pos=EE_SITE_POS, quat=EE_SITE_QUAT)
+    spec.body("arm_right_7_link").add_site(name=EE_SITE, pos=EE_SITE_POS, quat=ee_site_quat())
     for body in spec.bodies:
         body.gravcomp = 1.0
     target = spec.worldbody.add_body(name="target", mocap=True, pos=[0.675, -0.15, 0.75])
@@ -102,6 +119,14 @@ def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     angle = float(np.linalg.norm(rotvec))
     if angle > 0.0:
         mujoco.mju_axisAngle2Quat(quat, np.asarray(rotvec, dtype=np.float64) / angle, angle)
+    return quat
+
+
+def ee_site_quat(nominal_rotvec: np.ndarray = NOMINAL_EE_ROTVEC) -> np.ndarray:
+    """Site quaternion in arm_right_7_link making ``nominal_rotvec`` the site's identity."""
+    inverse, quat = np.empty(4), np.empty(4)
+    mujoco.mju_negQuat(inverse, rotvec_to_quat(nominal_rotvec))
+    mujoco.mju_mulQuat(quat, FORWARD_QUAT, inverse)
     return quat
 
 

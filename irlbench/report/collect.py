@@ -15,7 +15,18 @@ import pandas as pd
 REFERENCE_KEYS = ("expert_return_mean", "expert_success_rate", "random_return_mean", "random_success_rate")
 SUMMARY_KEYS = ("method", "env", "seed", "experiment", "status", "error", "diverged_at_timestep", "timesteps_done",
                 "total_timesteps", "wall_time_s", "config_hash", "git_revision")
-JOB_COLUMNS = (*SUMMARY_KEYS, *REFERENCE_KEYS, "final_return", "final_return_std", "final_success_rate", "path")
+JOB_COLUMNS = (*SUMMARY_KEYS, "algorithm", *REFERENCE_KEYS, "final_return", "final_return_std", "final_success_rate",
+               "path")
+VARIANT_PREFIXES = ("method.", "demos.")  # settings an ablation varies
+NOT_A_VARIANT = ("demos.cache_dir",)  # where demos are cached changes no result
+
+
+def variant_label(method: str, overrides: list[str]) -> str:
+    """``method``, plus the method/demos settings given on the command line (``texb[alpha=0.2]``),
+    so that the variants of an ablation sweep are compared rather than pooled."""
+    settings = sorted(o.split("=", 1) for o in overrides if o.startswith(VARIANT_PREFIXES) and "=" in o)
+    settings = [(key.split(".", 1)[1], value) for key, value in settings if key not in NOT_A_VARIANT]
+    return method if not settings else f"{method}[{', '.join(f'{k}={v}' for k, v in settings)}]"
 
 
 def find_job_dirs(sweep_dirs: list[Path]) -> list[Path]:
@@ -29,6 +40,7 @@ def _job_row(job_dir: Path) -> dict:
     reference = summary.get("reference") or {}
     final = summary.get("final") or {}
     row = {key: summary.get(key) for key in SUMMARY_KEYS}
+    row.update(algorithm=row["method"], method=variant_label(row["method"], summary.get("overrides") or []))
     row.update({key: reference.get(key, math.nan) for key in REFERENCE_KEYS})
     row.update(final_return=final.get("eval_return_mean", math.nan),
                final_return_std=final.get("eval_return_std", math.nan),
@@ -37,7 +49,8 @@ def _job_row(job_dir: Path) -> dict:
 
 
 def load_jobs(sweep_dirs: list[Path]) -> pd.DataFrame:
-    """One row per job, sorted by env, method, seed; columns ``JOB_COLUMNS``."""
+    """One row per job, sorted by env, method, seed; columns ``JOB_COLUMNS``. ``method`` is the
+    variant label (see ``variant_label``), ``algorithm`` the registry name."""
     rows = [_job_row(d) for d in find_job_dirs(sweep_dirs)]
     jobs = pd.DataFrame(rows, columns=list(JOB_COLUMNS))
     jobs = jobs.astype({"seed": int, "wall_time_s": float, **{key: float for key in REFERENCE_KEYS}})

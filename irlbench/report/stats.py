@@ -3,16 +3,12 @@ probability of improvement. Only jobs with status ok come in (see ``collect.ok_j
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import math
-import sys
-import types
 from contextlib import contextmanager
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from rliable import library as rly
 from rliable import metrics
 
 REFERENCE_METHOD = "oracle"  # PPO on the true reward: a reference level, not a baseline
@@ -20,25 +16,6 @@ TARGET_METHOD = "texb"
 BOOTSTRAP_REPS = 2000
 BOOTSTRAP_SEED = 0
 ALL_ENVS = "all"
-
-
-def _rliable_library():
-    """``rliable.library``. arch 7.x's top-level ``import arch`` fails on pandas 3 (arch.univariate,
-    fixed in arch 8); rliable only needs ``arch.bootstrap``, so on that failure ``arch`` is
-    registered as a bare package whose ``__init__`` is skipped."""
-    try:
-        return importlib.import_module("rliable.library")
-    except TypeError:
-        for name in [m for m in sys.modules if m == "arch" or m.startswith("arch.")]:
-            del sys.modules[name]
-        spec = importlib.util.find_spec("arch")
-        bare = types.ModuleType("arch")
-        bare.__path__ = [str(Path(spec.origin).parent)]
-        sys.modules["arch"] = bare
-        return importlib.import_module("rliable.library")
-
-
-rly = _rliable_library()
 
 
 def iqm(scores) -> float:

@@ -1,0 +1,56 @@
+"""Sweeps: parallel (joblib) and submitit launchers, the report at the end, failed jobs, resuming."""
+
+import json
+import os
+import subprocess
+import sys
+
+
+from tests.conftest import REPO
+
+
+def multirun(*overrides: str, sweep_dir, cwd) -> subprocess.CompletedProcess:
+    args = [sys.executable, "-m", "irlbench.run", "-m", "experiment=smoke", f"hydra.sweep.dir={sweep_dir}",
+            f"demos.cache_dir={sweep_dir.parent / 'demos'}", *overrides]
+    proc = subprocess.run(args, cwd=cwd, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return proc
+
+
+def summaries(sweep_dir) -> list[dict]:
+    return [json.loads(p.read_text()) for p in sorted(sweep_dir.glob("**/summary.json"))]
+
+
+def test_joblib_sweep_runs_in_parallel_and_ends_with_its_report(tmp_path):
+    sweep = tmp_path / "sweep"
+    multirun("hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2", "method=texb,oracle", "seed=0,1",
+             sweep_dir=sweep, cwd=tmp_path)
+    done = summaries(sweep)
+    assert sorted((s["method"], s["seed"]) for s in done) == [("oracle", 0), ("oracle", 1), ("texb", 0), ("texb", 1)]
+    assert all(s["status"] == "ok" for s in done)
+    report = (sweep / "report" / "report.md").read_text()
+    assert "texb" in report and "oracle" in report
+    assert (sweep / "report" / "final_performance.csv").is_file()
+
+
+def test_submitit_local_launcher_runs_a_job(tmp_path):
+    sweep = tmp_path / "sweep"
+    multirun("hydra/launcher=submitit_local", "method=oracle", "seed=0", sweep_dir=sweep, cwd=tmp_path)
+    assert [s["status"] for s in summaries(sweep)] == ["ok"]
+
+
+def test_a_failed_job_neither_stops_the_sweep_nor_the_report_and_reruns_resume(tmp_path):
+    sweep, missing = tmp_path / "sweep", tmp_path / "missing.npz"
+    # Two jobs: one records its own demos, the other is pointed at a file that does not exist.
+    multirun("hydra/launcher=basic", "method=oracle", f"demos.path=null,{missing}", sweep_dir=sweep, cwd=tmp_path)
+    by_status = {s["status"]: s for s in summaries(sweep)}
+    assert set(by_status) == {"ok", "failed"}
+    assert "missing.npz" in by_status["failed"]["error"]
+    assert "failed" in (sweep / "report" / "report.md").read_text()
+
+    finished = next(p for p in sweep.glob("**/summary.json") if json.loads(p.read_text())["status"] == "ok")
+    before = finished.read_text()
+    proc = multirun("hydra/launcher=basic", "method=oracle", f"demos.path=null,{missing}", sweep_dir=sweep,
+                    cwd=tmp_path)
+    assert "already finished" in proc.stdout + proc.stderr
+    assert finished.read_text() == before  # the finished job was kept, not redone
