@@ -44,8 +44,9 @@ def test_correlations():
 
 def test_coverage_states():
     rng = np.random.default_rng(0)
-    pendulum = uniform_states("pendulum", np.zeros((1, 3)), rng, n=1000)
-    assert np.allclose(np.hypot(pendulum[:, 0], pendulum[:, 1]), 1.0) and np.abs(pendulum[:, 2]).max() <= 8.0
+    pendulum = uniform_states("pendulum", np.zeros((1, 3)), rng)
+    assert pendulum.shape == (101 * 101, 3)
+    assert np.allclose(np.hypot(pendulum[:, 0], pendulum[:, 1]), 1.0) and np.abs(pendulum[:, 2]).max() == 8.0
     visited = np.array([[0.0, -1.0], [2.0, 1.0]])  # unbounded observation box: the visited states' box
     other = uniform_states("tiago_reach", visited, rng, n=1000)
     assert (other >= visited.min(axis=0)).all() and (other <= visited.max(axis=0)).all()

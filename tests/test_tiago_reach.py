@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import torch  # noqa: E402
 
+from tests.conftest import read_summary  # noqa: E402
 from irlbench.envs import tiago_reach  # noqa: E402
 from irlbench.envs.tiago_reach import (  # noqa: E402
     HORIZON,
@@ -166,3 +167,25 @@ def test_missing_model_error_is_one_clear_line(monkeypatch, tmp_path):
     with pytest.raises(TiagoModelUnavailableError, match="could not be loaded") as raised:
         TiagoReachEnv()
     assert "\n" not in str(raised.value)
+
+
+def test_nominal_pose_is_identity_and_box_corners_are_reachable(env):
+    import itertools
+
+    from irlbench.bench import PoseIK
+
+    obs, _ = env.reset(seed=0)
+    assert np.linalg.norm(obs[3:6]) < 0.1  # nominal gripper orientation = site identity (+ reset noise)
+    ik = PoseIK(env)
+    nominal = env._nominal_qpos[env._arm_qadr]
+    for corner in itertools.product(*zip(TARGET_POS_LOW, TARGET_POS_HIGH)):
+        d_pos, d_rot = ik.solve(np.array(corner), np.zeros(3), nominal, iters=150)
+        assert d_pos < 5e-3 and d_rot < 2e-2, (corner, d_pos, d_rot)
+
+
+def test_texb_smoke_run_on_tiago_reach(cli):
+    run_dir, _ = cli("method=texb", "env=tiago_reach")
+    summary = read_summary(run_dir)
+    assert summary["status"] == "ok", summary["error"]
+    assert summary["env"] == "tiago_reach" and summary["reference"]["expert_success_rate"] >= 0.9
+    assert (run_dir / "reward.pt").is_file()

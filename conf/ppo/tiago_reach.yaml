@@ -15,4 +15,4 @@ use_sde: false
 sde_sample_freq: -1
 max_grad_norm: 0.5
 vf_coef: 0.5
-policy_kwargs: {net_arch: [64, 64]}
+policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}  # std 0.37: std 1 on [-1, 1] actions mostly jitters the arm (100k oracle steps: return -11.2 vs -16.1, random -20.9, expert -6.6)

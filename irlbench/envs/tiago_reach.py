@@ -20,12 +20,16 @@ IK for the box centre at that orientation (farthest from the joint limits out of
 Of 25+ candidates (torso 0.15/0.25/0.35, tilt 0-1.05, roll -1.2..1.2, yaw -0.4..0.8) this one
 gave the best scripted-expert results.
 
-Orientation range: the spec's pi/4 per axis does not fit the TIAGo arm. Measured (seeds 0..199,
-IK from the nominal pose plus 6 random starts, reach = 5 mm / 0.02 rad): the best nominal reaches
-87-93 % of uniform targets at pi/4, 94-95 % at pi/5 and 98.5 % at pi/6; the scripted expert
-(seeds 0..99) succeeds on 80 % at pi/4, 88 % at pi/5 and 94 % at pi/6. Failures sit against the
-wrist-pitch limit (arm_right_6_joint, +-1.41 rad) and the upper-arm roll limit
-(arm_right_3_joint). The default range is therefore pi/6 per axis.
+Orientation range: the spec's pi/4 per axis does not fit the TIAGo arm. At the nominal
+orientation the whole box is reachable (all 8 corners, tested). ``python -m irlbench.bench
+reach`` (IK from the nominal pose / or from 3 random starts; reach = 5 mm and 0.02 rad) measures
+uniform targets 0.86 / 0.87 reachable at pi/4 and 0.99 / 0.99 at pi/6 (box corners x orientation
+extremes: 0.39 / 0.52 and 0.66 / 0.70); over 25+ nominal candidates the best reached <= 0.93 at
+pi/4 even from 7 starts. The scripted expert (gain 1, seeds 0..99) succeeds on 84 % at pi/4,
+91 % at pi/5 and 96 % at pi/6. Failures sit against the wrist-pitch limit (arm_right_6_joint,
++-1.41 rad) and the upper-arm roll limit (arm_right_3_joint); at pi/6 two of the four failing
+targets (seeds 29, 69: gripper turned inwards and down near y = -0.30) are out of reach for IK
+too. The default range is therefore pi/6 per axis, the largest tested that gives >= 95 %.
 
 Control: an action is an end-effector pose increment (dx, dy, dz, droll, dpitch, dyaw) in
 [-1, 1]^6, scaled by ``max_pos_step`` / ``max_rot_step`` and applied in the base frame
@@ -48,6 +52,8 @@ import mink
 import mujoco
 import numpy as np
 import torch
+
+from irlbench.errors import InputError
 
 HORIZON = 100
 OBS_DIM = 18
@@ -77,8 +83,8 @@ NOMINAL_EE_ROTVEC = np.array([-0.7019, 0.0841, 0.8726])
 ROT_WEIGHT = 0.1
 
 
-class TiagoModelUnavailableError(RuntimeError):
-    """The pal_tiago_dual model is neither downloadable nor found locally."""
+class TiagoModelUnavailableError(InputError, RuntimeError):
+    """The pal_tiago_dual model is neither downloadable nor found locally (a one-line error)."""
 
 
 def load_tiago_spec() -> mujoco.MjSpec:
@@ -336,9 +342,14 @@ class TiagoReachEnv(gym.Env):
 
 
 class TiagoReachExpert:
-    """Proportional controller on the end-effector pose error read from the observation."""
+    """Proportional controller on the end-effector pose error read from the observation.
 
-    def __init__(self, gain: float = 0.5, max_pos_step: float = 0.02, max_rot_step: float = 0.1):
+    With the default gain 1 each step asks for the whole remaining error, clipped to one
+    step's reach; measured on seeds 0..99 at pi/6, gain 1 succeeds on 96 % (0.26 cm mean
+    final d_pos) against 94 % (0.64 cm) for gain 0.5, which ends more often against a limit.
+    """
+
+    def __init__(self, gain: float = 1.0, max_pos_step: float = 0.02, max_rot_step: float = 0.1):
         self.gain = gain
         self.max_pos_step = max_pos_step
         self.max_rot_step = max_rot_step

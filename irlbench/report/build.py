@@ -205,13 +205,14 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         "(each seed interpolated onto the union of evaluation steps, never extrapolated); oracle dashed black; "
         "horizontal lines: mean expert and random-policy returns of the jobs' reference levels.\n\n"
         + ("\n\n".join(f"![learning curves {env}]({path})" for env, path in figures["curves"].items()) or "_(no curves)_"),
-        "## 3. Reward landscapes (Pendulum)\n\nLearned reward on a 101 x 101 grid of theta in [-pi, pi] x theta_dot "
+        f"## 3. Reward landscapes (Pendulum)\n\nLearned reward on a {recovery.PENDULUM_GRID} x {recovery.PENDULUM_GRID} grid of theta in [-pi, pi] x theta_dot "
         "in [-8, 8], each panel min-max normalized to [0, 1]; white crosses: that job's expert demonstration states "
         f"(the true-reward panel: the lowest-seed job's). One job per method, its lowest seed: {landscape_note or 'none'}."
         "\n\n" + (f"![reward landscapes]({figures['landscapes']})" if figures.get("landscapes") else "_(no Pendulum job with reward.pt)_"),
         "## 4. Reward recovery\n\nPearson and Spearman correlation of the learned and true state reward, and EPIC "
-        "distance, on three state sets: `uniform` (Pendulum: theta ~ U[-pi, pi], theta_dot ~ U[-8, 8], "
-        f"{recovery.N_COVERAGE} states, the same for every job; other envs: uniform in the bounding box of the job's "
+        "distance, on three state sets: `uniform` (Pendulum: the landscapes' uniform grid of theta in [-pi, pi] x "
+        f"theta_dot in [-8, 8], {recovery.PENDULUM_GRID ** 2} states; other envs: {recovery.N_COVERAGE} states "
+        "uniform in the bounding box of the job's "
         "expert and agent states), `expert` (demos.npz), `agent` (the final evaluation's eval_rollouts.npz). For "
         "state-only rewards EPIC's canonicalization reduces to subtracting the mean under the coverage distribution, "
         "so EPIC distance = sqrt((1 - Pearson) / 2) over the state set taken as coverage distribution (0: same "

@@ -16,11 +16,10 @@ import seaborn as sns
 import torch
 from matplotlib.figure import Figure
 
-from irlbench.report.recovery import (PENDULUM_THETA_DOT_MAX, evaluate_reward, obs_to_theta, pendulum_obs,
+from irlbench.report.recovery import (PENDULUM_THETA_DOT_MAX, evaluate_reward, obs_to_theta, pendulum_grid,
                                       true_reward)
 from irlbench.report.stats import REFERENCE_METHOD
 
-LANDSCAPE_GRID = 101
 MAX_EXPERT_MARKERS = 2000  # enough to show where the expert goes without hiding the landscape
 COLORMAP = "viridis"
 
@@ -94,13 +93,6 @@ def min_max(z: np.ndarray) -> np.ndarray:
     """Scaled to [0, 1]; a constant panel becomes all zeros."""
     span = z.max() - z.min()
     return (z - z.min()) / span if span > 0 else np.zeros_like(z)
-
-
-def pendulum_grid(n: int = LANDSCAPE_GRID) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """theta in [-pi, pi] x theta_dot in [-8, 8]: meshgrids [n, n] and observations [n*n, 3]."""
-    theta, theta_dot = np.meshgrid(np.linspace(-np.pi, np.pi, n),
-                                   np.linspace(-PENDULUM_THETA_DOT_MAX, PENDULUM_THETA_DOT_MAX, n))
-    return theta, theta_dot, pendulum_obs(theta.ravel(), theta_dot.ravel())
 
 
 def landscape_jobs(ok: pd.DataFrame) -> pd.DataFrame:

@@ -22,6 +22,7 @@ from irlbench.envs import ENVS
 N_COVERAGE = 10_000
 COVERAGE_SEED = 0
 PENDULUM_THETA_DOT_MAX = 8.0
+PENDULUM_GRID = 101  # per axis: the same grid as the landscapes
 STATE_SETS = ("uniform", "expert", "agent")
 
 
@@ -55,13 +56,20 @@ def obs_to_theta(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.arctan2(obs[..., 1], obs[..., 0]), obs[..., 2]
 
 
+def pendulum_grid(n: int = PENDULUM_GRID) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """theta in [-pi, pi] x theta_dot in [-8, 8]: meshgrids [n, n] and observations [n*n, 3]."""
+    theta, theta_dot = np.meshgrid(np.linspace(-np.pi, np.pi, n),
+                                   np.linspace(-PENDULUM_THETA_DOT_MAX, PENDULUM_THETA_DOT_MAX, n))
+    return theta, theta_dot, pendulum_obs(theta.ravel(), theta_dot.ravel())
+
+
 def uniform_states(env: str, reference_states: np.ndarray, rng: np.random.Generator,
                    n: int = N_COVERAGE) -> np.ndarray:
-    """The coverage sample: Pendulum theta ~ U[-pi, pi], theta_dot ~ U[-8, 8]; any other env
-    (unbounded observation box) uniform in the bounding box of ``reference_states``."""
+    """The coverage states: Pendulum, the uniform (theta, theta_dot) grid over [-pi, pi] x [-8, 8];
+    any other env (unbounded observation box), n samples uniform in the bounding box of
+    ``reference_states``."""
     if env == "pendulum":
-        return pendulum_obs(rng.uniform(-np.pi, np.pi, n),
-                            rng.uniform(-PENDULUM_THETA_DOT_MAX, PENDULUM_THETA_DOT_MAX, n))
+        return pendulum_grid()[2]
     low, high = reference_states.min(axis=0), reference_states.max(axis=0)
     return rng.uniform(low, high, (n, reference_states.shape[1])).astype(np.float32)
 
