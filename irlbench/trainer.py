@@ -188,7 +188,8 @@ class Job:
             summary.update(status="ok", final=self.metrics.rows[-1])
         except DivergenceError as exc:
             log.warning("run diverged: %s", exc)
-            summary.update(status="diverged", error=str(exc), diverged_at_timestep=exc.timesteps)
+            at = exc.timesteps if exc.timesteps is not None else (ppo.num_timesteps if ppo else 0)
+            summary.update(status="diverged", error=str(exc), diverged_at_timestep=at)
         except Exception as exc:
             log.error("run failed:\n%s", traceback.format_exc())
             summary.update(status="failed", error=f"{type(exc).__name__}: {exc}")

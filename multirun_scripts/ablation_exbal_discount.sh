@@ -2,5 +2,5 @@
 # EXBAL-IRL reverse vs forward discount of the feature expectations, Pendulum, 5 seeds.
 set -euo pipefail
 python -m irlbench.run -m env=pendulum experiment=paper sweep_name=ablation-exbal-discount method=exbal \
-  seed=0,1,2,3,4 'method.discount=reverse,forward' hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
+  seed="${SEEDS:-0,1,2,3,4}" 'method.discount=reverse,forward' hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 python -m irlbench.report multirun/ablation-exbal-discount --out reports/ablation_exbal_discount

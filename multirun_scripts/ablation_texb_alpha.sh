@@ -2,5 +2,5 @@
 # TEXB temporal margin alpha, Pendulum, 5 seeds.
 set -euo pipefail
 python -m irlbench.run -m env=pendulum experiment=paper sweep_name=ablation-texb-alpha method=texb \
-  seed=0,1,2,3,4 'method.alpha=0.01,0.05,0.2,1.0' hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
+  seed="${SEEDS:-0,1,2,3,4}" 'method.alpha=0.01,0.05,0.2,1.0' hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 python -m irlbench.report multirun/ablation-texb-alpha --out reports/ablation_texb_alpha

@@ -2,7 +2,7 @@
 # TEXB with both losses, without L_cross (lambda_cross=0) and without L_temp (temporal_weight=0);
 # Pendulum, 5 seeds, one sweep folder (three commands: a product sweep would include "no loss at all").
 set -euo pipefail
-common=(env=pendulum experiment=paper sweep_name=ablation-texb-losses method=texb seed=0,1,2,3,4
+common=(env=pendulum experiment=paper sweep_name=ablation-texb-losses method=texb seed="${SEEDS:-0,1,2,3,4}"
         hydra.launcher.n_jobs="${N_JOBS:-2}")
 python -m irlbench.run -m "${common[@]}" "$@"
 python -m irlbench.run -m "${common[@]}" method.lambda_cross=0.0 "$@"

@@ -2,5 +2,5 @@
 # TEXB separation margin m_c, Pendulum, 5 seeds.
 set -euo pipefail
 python -m irlbench.run -m env=pendulum experiment=paper sweep_name=ablation-texb-margin method=texb \
-  seed=0,1,2,3,4 'method.margin=0.0,0.05,0.5,2.0' hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
+  seed="${SEEDS:-0,1,2,3,4}" 'method.margin=0.0,0.05,0.5,2.0' hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 python -m irlbench.report multirun/ablation-texb-margin --out reports/ablation_texb_margin

@@ -1,11 +1,9 @@
 #!/usr/bin/env bash
-# TIAGo++ reach: methods x seeds at the budget this 2-core machine afforded (see README), then the report.
+# TIAGo++ reach: 4 methods + oracle x 2 seeds at 150k env steps, the largest sweep this 2-core machine
+# afforded (see README); more seeds/steps: SEEDS=0,1,2,3,4 STEPS=500000 multirun_scripts/tiago_reach.sh
+# Offline, set MENAGERIE_ROOT to a local mujoco-menagerie tree.
 set -euo pipefail
-N_JOBS=${N_JOBS:-2}
-METHODS=${METHODS:-texb,oracle}
-SEEDS=${SEEDS:-0,1}
-STEPS=${STEPS:-200000}
-python -m irlbench.run -m env=tiago_reach experiment=paper experiment.total_timesteps="$STEPS" \
-  experiment.eval_every=20000 sweep_name=tiago_reach-paper seed="$SEEDS" method="$METHODS" \
-  hydra.launcher.n_jobs="$N_JOBS" "$@"
+python -m irlbench.run -m env=tiago_reach experiment=paper experiment.total_timesteps="${STEPS:-150000}" \
+  experiment.eval_every=15000 sweep_name=tiago_reach-paper seed="${SEEDS:-0,1}" \
+  method="${METHODS:-texb,oracle,gail,exbal,twcirl}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 python -m irlbench.report multirun/tiago_reach-paper --out reports/tiago_reach

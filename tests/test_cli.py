@@ -113,3 +113,16 @@ def test_wandb_logger_runs_offline_without_an_account(cli, monkeypatch):
     assert read_summary(run_dir)["status"] == "ok"
     (offline_run,) = (run_dir / "wandb").glob("offline-run-*")
     assert any(offline_run.glob("*.wandb"))
+
+
+def test_non_finite_learned_reward_during_rollouts_is_recorded_as_diverged(tmp_path, monkeypatch):
+    import irlbench.algos.base as base
+
+    def nan_reward(model):
+        return lambda obs: np.full(len(obs), np.nan, dtype=np.float32)
+
+    monkeypatch.setattr(base, "numpy_reward", nan_reward)
+    run = compose_run("method=texb", f"demos.cache_dir={tmp_path / 'demos'}")
+    summary = Job(run, tmp_path / "job").execute()
+    assert summary["status"] == "diverged" and "learned reward" in summary["error"]
+    assert summary["diverged_at_timestep"] == 0  # PPO's very first step
