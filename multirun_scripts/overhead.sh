@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Wall-time overhead of TEXB's reward learning over PPO on the true reward (oracle), same budget.
+# One job at a time (basic launcher), oracle and texb alternating seed by seed so that both see the
+# same machine load; prints the per-method median wall time and the ratio.
+set -euo pipefail
+python -m irlbench.run -m hydra/launcher=basic env=pendulum experiment="${EXPERIMENT:-quick}" \
+  sweep_name=overhead-"${EXPERIMENT:-quick}" seed="${SEEDS:-0,1,2}" method=oracle,texb "$@"
+python - "multirun/overhead-${EXPERIMENT:-quick}" <<'PY'
+import sys
+from pathlib import Path
+from irlbench.report.collect import load_jobs, ok_jobs
+jobs = ok_jobs(load_jobs([Path(sys.argv[1])]))
+median = jobs.groupby("method")["wall_time_s"].median()
+print(jobs[["method", "seed", "wall_time_s"]].to_string(index=False))
+print(f"median wall time: oracle {median['oracle']:.1f} s, texb {median['texb']:.1f} s, "
+      f"ratio texb/oracle {median['texb'] / median['oracle']:.3f}")
+PY
