@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -29,7 +30,7 @@ def config_dir() -> str:
     return str(packaged if packaged.is_dir() else Path(__file__).resolve().parents[1] / "conf")
 
 
-def fail(exc: Exception) -> None:
+def fail(exc: Exception) -> NoReturn:
     print(f"irlbench: {exc}", file=sys.stderr)
     sys.exit(2)
 

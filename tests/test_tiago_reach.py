@@ -189,3 +189,10 @@ def test_texb_smoke_run_on_tiago_reach(cli):
     assert summary["status"] == "ok", summary["error"]
     assert summary["env"] == "tiago_reach" and summary["reference"]["expert_success_rate"] >= 0.9
     assert (run_dir / "reward.pt").is_file()
+
+
+def test_registry_horizon_matches_the_env():
+    from irlbench.envs import ENVS
+
+    assert ENVS["tiago_reach"].horizon == tiago_reach.HORIZON
+    assert gym.make("irlbench/TiagoReach-v0").spec.max_episode_steps == tiago_reach.HORIZON

@@ -15,6 +15,7 @@ import pandas as pd
 import seaborn as sns
 import torch
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter
 
 from irlbench.report.recovery import (PENDULUM_THETA_DOT_MAX, evaluate_reward, obs_to_theta, pendulum_grid,
                                       true_reward)
@@ -69,11 +70,12 @@ def plot_learning_curves(curves: pd.DataFrame, expert_level: float, random_level
     summary = mean_std_over_seeds(curves)
     colors = method_colors(list(summary["method"].unique()))
     with paper_style():
-        fig = Figure(figsize=(5.0, 3.4))
+        fig = Figure(figsize=(6.2, 3.4), layout="constrained")
         ax = fig.subplots()
         _draw_curves(ax, summary, colors, expert_level, random_level)
         ax.set(xlabel="environment steps", ylabel="true episode return", title=env)
-        ax.legend(fontsize="small", loc="best")
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
+        ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: curves stay visible
         return save_figure(fig, stem)
 
 
