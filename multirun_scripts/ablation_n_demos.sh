@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Number of expert demonstrations (1, 5, 10, 25) for every method, Pendulum, 5 seeds.
+# Number of expert demonstrations (1, 5, 10, 25) for every method (METHODS=texb for one), Pendulum, 5 seeds.
 set -euo pipefail
 python -m irlbench.run -m env=pendulum experiment=paper sweep_name=ablation-n-demos \
-  seed="${SEEDS:-0,1,2,3,4}" method=texb,gail,exbal,twcirl 'demos.n_trajectories=1,5,10,25' \
+  seed="${SEEDS:-0,1,2,3,4}" method="${METHODS:-texb,gail,exbal,twcirl}" 'demos.n_trajectories=1,5,10,25' \
   hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 python -m irlbench.report multirun/ablation-n-demos --out reports/ablation_n_demos
