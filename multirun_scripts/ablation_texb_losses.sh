@@ -7,4 +7,5 @@ common=(env=pendulum experiment=paper sweep_name=ablation-texb-losses method=tex
 python -m irlbench.run -m "${common[@]}" "$@"
 python -m irlbench.run -m "${common[@]}" method.lambda_cross=0.0 "$@"
 python -m irlbench.run -m "${common[@]}" method.temporal_weight=0.0 "$@"
-python -m irlbench.report multirun/ablation-texb-losses --out reports/ablation_texb_losses
+bash multirun_scripts/archive_sweep.sh multirun/ablation-texb-losses reports/data/ablation-texb-losses
+python -m irlbench.report reports/data/ablation-texb-losses --out reports/ablation_texb_losses

@@ -6,4 +6,5 @@ set -euo pipefail
 N_JOBS=${N_JOBS:-2}
 python -m irlbench.run -m env=pendulum experiment=paper sweep_name=pendulum-paper \
   seed="${SEEDS:-0,1,2,3,4}" method=texb,gail,exbal,twcirl,oracle hydra.launcher.n_jobs="$N_JOBS" "$@"
-python -m irlbench.report multirun/pendulum-paper --out reports/pendulum
+bash multirun_scripts/archive_sweep.sh multirun/pendulum-paper reports/data/pendulum-paper
+python -m irlbench.report reports/data/pendulum-paper --out reports/pendulum

@@ -6,4 +6,5 @@ set -euo pipefail
 python -m irlbench.run -m env=tiago_reach experiment=paper experiment.total_timesteps="${STEPS:-150000}" \
   experiment.eval_every=15000 sweep_name=tiago_reach-paper seed="${SEEDS:-0,1}" \
   method="${METHODS:-texb,oracle,gail,exbal,twcirl}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
-python -m irlbench.report multirun/tiago_reach-paper --out reports/tiago_reach
+bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-paper reports/data/tiago_reach-paper
+python -m irlbench.report reports/data/tiago_reach-paper --out reports/tiago_reach

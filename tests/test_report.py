@@ -119,7 +119,8 @@ def test_report_cli_on_a_real_sweep(sweep, tmp_path):
     assert (aggregate["ci_low"] <= aggregate["iqm_normalized_score"]).all()
     assert (aggregate["iqm_normalized_score"] <= aggregate["ci_high"]).all()
     report = (out / "report.md").read_text()
-    assert f"python -m irlbench.report {sweep} --out {out}" in report and f"`{sweep}`" in report
+    # paths below the working folder are shown relative to it; others stay absolute
+    assert f"python -m irlbench.report {sweep} --out report " in report and f"`{sweep}`" in report
     for heading in ("## 1. Jobs", "## 2. Learning curves", "## 3. Reward landscapes", "## 4. Reward recovery",
                     "## 5. Final performance", "P(texb > oracle)"):
         assert heading in report

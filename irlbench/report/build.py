@@ -18,6 +18,7 @@ import pandas as pd
 
 from irlbench.report import plots, recovery, stats
 from irlbench.report.collect import load_curves, load_jobs, ok_jobs
+from irlbench.report.paths import readable
 
 JOB_TABLE_COLUMNS = ["method", "env", "seed", "experiment", "status", "timesteps_done", "wall_time_s"]
 PROBLEM_COLUMNS = ["method", "env", "seed", "status", "diverged_at_timestep", "error", "path"]
@@ -196,7 +197,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
     sections = [
         f"# {title}",
         f"Regenerate with:\n\n```\n{command}\n```\n\nInput folders:\n\n"
-        + "\n".join(f"- `{d}`" for d in sweep_dirs),
+        + "\n".join(f"- `{readable(d)}`" for d in sweep_dirs),
         "## Summary (generated from the numbers below)\n\n" + "\n".join(f"- {line}" for line in summary_lines(tables)),
         "## 1. Jobs\n\nEvery folder holding a `summary.json` below the input folders (`jobs.csv` has all fields). "
         "Only jobs with status ok enter the statistics below.\n\n" + markdown_table(jobs_view)
@@ -233,7 +234,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
 
 # -- writing ---------------------------------------------------------------------------------------
 def regenerate_command(sweep_dirs: list[Path], out_dir: Path, name: str, reps: int) -> str:
-    args = ["python", "-m", "irlbench.report", *map(str, sweep_dirs), "--out", str(out_dir), "--name", name]
+    args = ["python", "-m", "irlbench.report", *map(readable, sweep_dirs), "--out", readable(out_dir), "--name", name]
     return shlex.join(args + (["--reps", str(reps)] if reps != stats.BOOTSTRAP_REPS else []))
 
 

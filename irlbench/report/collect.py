@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from irlbench.report.paths import readable
+
 REFERENCE_KEYS = ("expert_return_mean", "expert_success_rate", "random_return_mean", "random_success_rate")
 SUMMARY_KEYS = ("method", "env", "seed", "experiment", "status", "error", "diverged_at_timestep", "timesteps_done",
                 "total_timesteps", "wall_time_s", "config_hash", "git_revision")
@@ -44,7 +46,7 @@ def _job_row(job_dir: Path) -> dict:
     row.update({key: reference.get(key, math.nan) for key in REFERENCE_KEYS})
     row.update(final_return=final.get("eval_return_mean", math.nan),
                final_return_std=final.get("eval_return_std", math.nan),
-               final_success_rate=final.get("eval_success_rate", math.nan), path=str(job_dir))
+               final_success_rate=final.get("eval_success_rate", math.nan), path=readable(job_dir))
     return row
 
 
