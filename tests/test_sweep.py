@@ -54,3 +54,15 @@ def test_a_failed_job_neither_stops_the_sweep_nor_the_report_and_reruns_resume(t
                     cwd=tmp_path)
     assert "already finished" in proc.stdout + proc.stderr
     assert finished.read_text() == before  # the finished job was kept, not redone
+
+
+def test_all_five_methods_in_one_sweep_write_every_artifact(tmp_path):
+    from irlbench.trainer import ARTIFACTS
+
+    sweep = tmp_path / "sweep"
+    multirun("method=texb,gail,exbal,twcirl,oracle", "env=pendulum", "seed=0", sweep_dir=sweep, cwd=tmp_path)
+    done = {s["method"]: s for s in summaries(sweep)}
+    assert sorted(done) == ["exbal", "gail", "oracle", "texb", "twcirl"]
+    assert all(s["status"] == "ok" for s in done.values())
+    for job in sweep.glob("**/summary.json"):
+        assert all((job.parent / name).is_file() for name in ARTIFACTS), job.parent
