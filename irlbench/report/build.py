@@ -109,8 +109,17 @@ def _recovery_summary(reward_recovery: pd.DataFrame) -> list[str]:
     return lines
 
 
+FEW_RUNS = 5  # below this many seeds per cell, bootstrap intervals understate the uncertainty
+
+
 def _data_warnings(jobs: pd.DataFrame) -> list[str]:
     lines = []
+    runs = ok_jobs(jobs).groupby(["env", "method"]).size()
+    few = runs[runs < FEW_RUNS]
+    if len(few):
+        cells = ", ".join(f"{method} on {env} (n={n})" for (env, method), n in few.items())
+        lines.append(f"Warning: fewer than {FEW_RUNS} finished runs for {cells}; with so few runs the bootstrap "
+                     "intervals understate the uncertainty.")
     if jobs["experiment"].nunique() > 1:
         pooled = ", ".join(sorted(jobs["experiment"].unique()))
         lines.append(f"Warning: jobs of several experiments are pooled ({pooled}).")
