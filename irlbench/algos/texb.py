@@ -21,7 +21,7 @@ import torch.nn.functional as F
 from stable_baselines3.common.callbacks import BaseCallback
 from torch import nn
 
-from irlbench.algos.base import Method, MethodContext
+from irlbench.algos.base import Method, MethodContext, OnRolloutEnd
 from irlbench.config import MethodConfig, RunConfig, require
 from irlbench.demos import Demonstrations
 from irlbench.errors import ConfigError, DivergenceError
@@ -118,7 +118,12 @@ class TexbIRL(Method):
         return self.model
 
     def callbacks(self) -> list[BaseCallback]:
-        return [_UpdateFromRollout(self)]
+        return [OnRolloutEnd(self._update_from_rollout)]
+
+    def _update_from_rollout(self, ppo) -> None:
+        """The agent states are those of PPO's just-collected rollout."""
+        observations = ppo.rollout_buffer.observations
+        self.update(observations.reshape(-1, observations.shape[-1]), ppo.num_timesteps)
 
     def update(self, agent_states: np.ndarray, num_timesteps: int) -> None:
         """K Adam steps if F env steps have passed since the last update."""
@@ -148,18 +153,3 @@ class TexbIRL(Method):
         self.model.eval()
         means = totals / cfg.updates_per_round
         self.latest_losses = {"loss_temporal": means[0], "loss_separation": means[1], "loss_total": means[2]}
-
-
-class _UpdateFromRollout(BaseCallback):
-    """Feeds the states of PPO's just-collected rollout to the reward update."""
-
-    def __init__(self, method: TexbIRL):
-        super().__init__()
-        self.method = method
-
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_rollout_end(self) -> None:
-        observations = self.model.rollout_buffer.observations
-        self.method.update(observations.reshape(-1, observations.shape[-1]), self.model.num_timesteps)
