@@ -186,3 +186,9 @@ def test_ablation_variants_are_labelled_not_pooled():
     assert variant_label("texb", ["method.alpha=0.2", "seed=1", "demos.cache_dir=/tmp/x"]) == "texb[alpha=0.2]"
     assert variant_label("gail", ["demos.n_trajectories=5", "method.use_action=true"]) == \
         "gail[n_trajectories=5, use_action=true]"
+
+
+def test_target_method_of_the_improvement_probabilities(sweep, tmp_path):
+    report = build_report([sweep], tmp_path / "out", reps=REPS, target="oracle").read_text()
+    assert "### Probability of improvement of oracle" in report and "P(oracle > texb)" in report
+    assert "--target oracle" in report  # the regenerate command keeps it

@@ -1,4 +1,4 @@
-"""``python -m irlbench.report <sweep_dir>... [--out DIR] [--name NAME] [--reps N]``"""
+"""``python -m irlbench.report <sweep_dir>... [--out DIR] [--name NAME] [--reps N] [--target METHOD]``"""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import torch
 
 from irlbench.report.build import ReportError, build_report
-from irlbench.report.stats import BOOTSTRAP_REPS
+from irlbench.report.stats import BOOTSTRAP_REPS, TARGET_METHOD
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -19,6 +19,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--out", type=Path, help="output folder (default: reports/<name>/)")
     parser.add_argument("--name", help="report name (default: the first sweep folder's name)")
     parser.add_argument("--reps", type=int, default=BOOTSTRAP_REPS, help="bootstrap replications for the CIs")
+    parser.add_argument("--target", default=TARGET_METHOD,
+                        help="method (or ablation variant, e.g. 'exbal[discount=reverse]') compared to the others")
     return parser.parse_args(argv)
 
 
@@ -27,7 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(1)  # tiny reward-model evaluations; training jobs may share the machine
     name = args.name or args.sweep_dirs[0].resolve().name
     try:
-        report = build_report(args.sweep_dirs, args.out or Path("reports") / name, name, args.reps)
+        report = build_report(args.sweep_dirs, args.out or Path("reports") / name, name, args.reps, args.target)
     except ReportError as exc:
         print(f"irlbench.report: {exc}", file=sys.stderr)
         return 2

@@ -39,19 +39,20 @@ class Tables:
     recovery_per_job: pd.DataFrame
     reward_recovery: pd.DataFrame
     landscape_jobs: pd.DataFrame
+    target: str  # the method whose probability of improvement over the others is reported
 
     @property
     def problems(self) -> pd.DataFrame:
         return self.jobs[self.jobs["status"] != "ok"][PROBLEM_COLUMNS]
 
 
-def compute_tables(jobs: pd.DataFrame, reps: int = stats.BOOTSTRAP_REPS) -> Tables:
+def compute_tables(jobs: pd.DataFrame, reps: int = stats.BOOTSTRAP_REPS, target: str = stats.TARGET_METHOD) -> Tables:
     ok = ok_jobs(jobs)
     per_job = recovery.recovery_table(ok)
     return Tables(jobs=jobs, final_performance=stats.final_performance(ok), aggregate=stats.aggregate_iqm(ok, reps),
-                  probability_of_improvement=stats.probability_of_improvement(ok, reps=reps),
+                  probability_of_improvement=stats.probability_of_improvement(ok, target, reps=reps),
                   recovery_per_job=per_job, reward_recovery=recovery.recovery_summary(per_job),
-                  landscape_jobs=plots.landscape_jobs(ok))
+                  landscape_jobs=plots.landscape_jobs(ok), target=target)
 
 
 # -- generated summary ---------------------------------------------------------------------------
@@ -148,7 +149,7 @@ def summary_lines(tables: Tables) -> list[str]:
         lines += _env_summary(env, tables.aggregate)
     lines += _improvement_summary(tables.probability_of_improvement)
     if tables.probability_of_improvement.empty:
-        lines.append(f"No probability of improvement: it needs finished jobs of {stats.TARGET_METHOD} "
+        lines.append(f"No probability of improvement: it needs finished jobs of {tables.target} "
                      "and of another method.")
     lines += _recovery_summary(tables.reward_recovery)
     for job in problems.itertuples():
@@ -242,7 +243,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         + f"\n\n### Aggregate\n\nIQM of normalized score with 95% stratified-bootstrap CIs (rliable, "
         f"{figures['reps']} reps, percentile); `all` pools every env (needs runs on each; runs cut to the method's "
         "smallest per-env count, lowest seeds first).\n\n" + markdown_table(_aggregate_view(tables.aggregate))
-        + f"\n\n### Probability of improvement of {stats.TARGET_METHOD}\n\nP(X > Y) on normalized scores "
+        + f"\n\n### Probability of improvement of {tables.target}\n\nP(X > Y) on normalized scores "
         "(Mann-Whitney U / (n_X n_Y), averaged over envs), 95% stratified-bootstrap CIs.\n\n"
         + markdown_table(_improvement_view(tables.probability_of_improvement)),
     ]
@@ -250,9 +251,10 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
 
 
 # -- writing ---------------------------------------------------------------------------------------
-def regenerate_command(sweep_dirs: list[Path], out_dir: Path, name: str, reps: int) -> str:
+def regenerate_command(sweep_dirs: list[Path], out_dir: Path, name: str, reps: int, target: str) -> str:
     args = ["python", "-m", "irlbench.report", *map(readable, sweep_dirs), "--out", readable(out_dir), "--name", name]
-    return shlex.join(args + (["--reps", str(reps)] if reps != stats.BOOTSTRAP_REPS else []))
+    args += ["--reps", str(reps)] if reps != stats.BOOTSTRAP_REPS else []
+    return shlex.join(args + (["--target", target] if target != stats.TARGET_METHOD else []))
 
 
 def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[Path], command: str, reps: int) -> None:
@@ -285,7 +287,7 @@ def _check_replaceable(out_dir: Path) -> None:
 
 
 def build_report(sweep_dirs: list[Path], out_dir: Path, name: str | None = None,
-                 reps: int = stats.BOOTSTRAP_REPS) -> Path:
+                 reps: int = stats.BOOTSTRAP_REPS, target: str = stats.TARGET_METHOD) -> Path:
     """Read every job below ``sweep_dirs`` and write the report into ``out_dir``; returns report.md."""
     sweep_dirs = [Path(d).resolve() for d in sweep_dirs]
     out_dir = Path(out_dir).resolve()
@@ -297,8 +299,8 @@ def build_report(sweep_dirs: list[Path], out_dir: Path, name: str | None = None,
     if jobs.empty:
         raise ReportError(f"no job (summary.json) below {', '.join(map(str, sweep_dirs))}")
     _check_replaceable(out_dir)
-    tables = compute_tables(jobs, reps)
-    command = regenerate_command(sweep_dirs, out_dir, name, reps)
+    tables = compute_tables(jobs, reps, target)
+    command = regenerate_command(sweep_dirs, out_dir, name, reps, target)
     staging = out_dir.with_name(f".{out_dir.name}.partial-{os.getpid()}")
     shutil.rmtree(staging, ignore_errors=True)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
