@@ -61,13 +61,6 @@ ENVS: dict[str, EnvInfo] = {
 }
 
 
-def env_info_for_id(gym_id: str) -> EnvInfo:
-    for info in ENVS.values():
-        if info.gym_id == gym_id:
-            return info
-    raise KeyError(f"no irlbench env has gym id {gym_id!r}; known: {[i.gym_id for i in ENVS.values()]}")
-
-
 for _info in ENVS.values():
     if _info.gym_id not in gym.registry:
         gym.register(id=_info.gym_id, entry_point=_info.entry_point, max_episode_steps=_info.horizon)
