@@ -40,6 +40,10 @@ class MetricsLog:
         self.bar.update(int(row["timesteps"]) - self.bar.n)
         self.bar.set_postfix(eval_return=f"{row['eval_return_mean']:.1f}")
 
+    def retract_last(self) -> None:
+        """Forget the last row (superseded by a re-evaluation at the same timestep)."""
+        self.rows.pop()
+
     def close(self, status: str) -> None:
         self.bar.close()
         if self.wandb_run is not None:

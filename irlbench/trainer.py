@@ -151,8 +151,18 @@ class Job:
                "learned_reward_mean": float(learned.mean()), "learned_reward_std": float(learned.std()),
                **method.latest_losses, "wall_time_s": time.perf_counter() - self.start}
         self.metrics.log(row)
-        self.last_eval_at, self.last_result = ppo.num_timesteps, result
+        # PPO counts its gradient steps in _n_updates (SB3 has no public counter).
+        self.last_eval_at, self.last_eval_updates, self.last_result = ppo.num_timesteps, ppo._n_updates, result
         return result
+
+    def _evaluate_final_policy(self, method: Method, ppo: PPO) -> EvalResult:
+        """The last row must describe the saved policy. An evaluation at the last rollout's end ran
+        before PPO's update on that rollout: it is replaced by one of the updated policy."""
+        if ppo._n_updates == self.last_eval_updates:
+            return self.last_result
+        if ppo.num_timesteps == self.last_eval_at:
+            self.metrics.retract_last()
+        return self._evaluate(method, ppo)
 
     def _on_rollout_end(self, method: Method, ppo: PPO) -> None:
         _check_finite_policy(ppo)
@@ -182,9 +192,7 @@ class Job:
             self._evaluate(method, ppo)
             method.learn(ppo, run.experiment.total_timesteps, lambda model: self._on_rollout_end(method, model))
             _check_finite_policy(ppo)
-            if self.last_eval_at != ppo.num_timesteps:
-                self._evaluate(method, ppo)
-            self._save_models(method, ppo, self.last_result)
+            self._save_models(method, ppo, self._evaluate_final_policy(method, ppo))
             summary.update(status="ok", final=self.metrics.rows[-1])
         except DivergenceError as exc:
             log.warning("run diverged: %s", exc)

@@ -126,3 +126,24 @@ def test_non_finite_learned_reward_during_rollouts_is_recorded_as_diverged(tmp_p
     summary = Job(run, tmp_path / "job").execute()
     assert summary["status"] == "diverged" and "learned reward" in summary["error"]
     assert summary["diverged_at_timestep"] == 0  # PPO's very first step
+
+
+def test_saved_policy_reproduces_the_final_evaluation(cli):
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    run_dir, _ = cli("method=oracle", "seed=2")
+    final = np.load(run_dir / "eval_rollouts.npz")
+    policy = PPO.load(run_dir / "policy.zip", device="cpu")
+    env = gym.make("irlbench/Pendulum-v1")
+    returns = []
+    for first in final["observations"][:, 0]:  # replay each final-evaluation episode from its start
+        env.reset(seed=0)
+        env.unwrapped.state = np.array([np.arctan2(first[1], first[0]), first[2]])
+        obs, total, done = first, 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(policy.predict(obs, deterministic=True)[0])
+            total, done = total + reward, terminated or truncated
+        returns.append(total)
+    np.testing.assert_allclose(returns, final["rewards"].sum(axis=1), rtol=1e-5)
+    assert np.mean(returns) == pytest.approx(read_summary(run_dir)["final"]["eval_return_mean"], rel=1e-5)
