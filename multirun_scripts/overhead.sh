@@ -5,7 +5,8 @@
 set -euo pipefail
 python -m irlbench.run -m hydra/launcher=basic env=pendulum experiment="${EXPERIMENT:-quick}" \
   sweep_name=overhead-"${EXPERIMENT:-quick}" seed="${SEEDS:-0,1,2}" method=oracle,texb "$@"
-python - "multirun/overhead-${EXPERIMENT:-quick}" <<'PY'
+bash multirun_scripts/archive_sweep.sh multirun/overhead-"${EXPERIMENT:-quick}" reports/data/overhead-"${EXPERIMENT:-quick}"
+python - "reports/data/overhead-${EXPERIMENT:-quick}" <<'PY'
 import sys
 from pathlib import Path
 from irlbench.report.collect import load_jobs, ok_jobs
