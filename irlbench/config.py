@@ -128,6 +128,21 @@ class MethodConfig:
 
 
 @dataclass
+class PeriodicRewardConfig(MethodConfig):
+    """Base of methods that update their reward every ``update_every`` env steps, checked at the end
+    of each PPO rollout (so a value below the rollout size means every rollout)."""
+
+    update_every: int = 4096  # F: env steps between reward updates
+
+    def __post_init__(self):
+        require(self.update_every >= 1, "method.update_every", ">= 1", self.update_every)
+
+    def check_against(self, run: "RunConfig") -> None:
+        require(self.update_every <= run.experiment.total_timesteps, "method.update_every",
+                f"<= experiment.total_timesteps ({run.experiment.total_timesteps})", self.update_every)
+
+
+@dataclass
 class RunConfig:
     method: Any = MISSING
     env: EnvConfig = MISSING

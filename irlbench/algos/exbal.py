@@ -38,7 +38,7 @@ from torch import nn
 
 from irlbench.algos.base import Method, MethodContext
 from irlbench.algos.episodes import Episode, EpisodeCollector
-from irlbench.config import MethodConfig, RunConfig, require
+from irlbench.config import PeriodicRewardConfig, require
 from irlbench.demos import Demonstrations
 from irlbench.errors import ConfigError
 
@@ -109,26 +109,21 @@ class ExpertFeatureReward(nn.Module):
 
 
 @dataclass
-class ExbalConfig(MethodConfig):
+class ExbalConfig(PeriodicRewardConfig):
     name: str = "exbal"
     center_stride: int = 20  # Delta: every Delta-th expert state is a feature centre
     sigma: Optional[float] = None  # Gaussian width (standardized units); None: median centre distance
     gamma: float = 0.99  # discount of the feature expectations
     discount: str = "reverse"  # reverse: gamma^(T-1-t), forward: gamma^t (ablation)
     epsilon: float = 1.0  # stop updating w once t = ||mu_E - mu_bar|| <= epsilon
-    update_every: int = 4096  # env steps between weight updates (checked at each PPO rollout end)
 
     def __post_init__(self):
+        super().__post_init__()
         require(self.center_stride >= 1, "method.center_stride", ">= 1", self.center_stride)
         require(self.sigma is None or self.sigma > 0, "method.sigma", "> 0 or null (median)", self.sigma)
         require(0 < self.gamma <= 1, "method.gamma", "in (0, 1]", self.gamma)
         require(self.discount in ("reverse", "forward"), "method.discount", "reverse or forward", self.discount)
         require(self.epsilon >= 0, "method.epsilon", ">= 0", self.epsilon)
-        require(self.update_every >= 1, "method.update_every", ">= 1", self.update_every)
-
-    def check_against(self, run: RunConfig) -> None:
-        require(self.update_every <= run.experiment.total_timesteps, "method.update_every",
-                f"<= experiment.total_timesteps ({run.experiment.total_timesteps})", self.update_every)
 
 
 class ExbalIRL(Method):

@@ -22,7 +22,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from torch import nn
 
 from irlbench.algos.base import Method, MethodContext, OnRolloutEnd
-from irlbench.config import MethodConfig, RunConfig, require
+from irlbench.config import PeriodicRewardConfig, require
 from irlbench.demos import Demonstrations
 from irlbench.errors import ConfigError, DivergenceError
 from irlbench.rewards import RewardModel
@@ -65,14 +65,13 @@ class TemporalPairSampler:
 
 
 @dataclass
-class TexbConfig(MethodConfig):
+class TexbConfig(PeriodicRewardConfig):
     name: str = "texb"
     alpha: float = 0.05  # temporal margin per unit of normalized time
     margin: float = 0.05  # m_c, expert-over-agent margin
     lambda_cross: float = 1.0  # weight of the separation loss (0: ablation without L_cross)
     temporal_weight: float = 1.0  # weight of the temporal loss (0: ablation without L_temp)
     delta: float = 0.1  # minimum state distance of a temporal pair
-    update_every: int = 4096  # F, env steps between reward updates
     updates_per_round: int = 20  # K, Adam steps per update
     batch_size: int = 256  # temporal pairs, and expert/agent states, per Adam step
     learning_rate: float = 3.0e-4
@@ -81,6 +80,7 @@ class TexbConfig(MethodConfig):
     n_hidden: int = 2
 
     def __post_init__(self):
+        super().__post_init__()
         require(self.alpha > 0, "method.alpha", "> 0", self.alpha)
         require(self.margin >= 0, "method.margin", ">= 0", self.margin)
         require(self.lambda_cross >= 0, "method.lambda_cross", ">= 0", self.lambda_cross)
@@ -88,16 +88,11 @@ class TexbConfig(MethodConfig):
         require(self.lambda_cross + self.temporal_weight > 0, "method.lambda_cross + method.temporal_weight",
                 "> 0 (at least one loss on)", self.lambda_cross + self.temporal_weight)
         require(self.delta >= 0, "method.delta", ">= 0", self.delta)
-        require(self.update_every >= 1, "method.update_every", ">= 1", self.update_every)
         require(self.updates_per_round >= 1, "method.updates_per_round", ">= 1", self.updates_per_round)
         require(self.batch_size >= 1, "method.batch_size", ">= 1", self.batch_size)
         require(self.learning_rate > 0, "method.learning_rate", "> 0", self.learning_rate)
         require(self.max_grad_norm > 0, "method.max_grad_norm", "> 0", self.max_grad_norm)
         require(self.hidden_size >= 1, "method.hidden_size", ">= 1", self.hidden_size)
-
-    def check_against(self, run: RunConfig) -> None:
-        require(self.update_every <= run.experiment.total_timesteps, "method.update_every",
-                f"<= experiment.total_timesteps ({run.experiment.total_timesteps})", self.update_every)
 
 
 class TexbIRL(Method):

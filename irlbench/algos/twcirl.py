@@ -31,7 +31,7 @@ from torch import nn
 
 from irlbench.algos.base import Method, MethodContext
 from irlbench.algos.episodes import Episode, EpisodeCollector
-from irlbench.config import MethodConfig, RunConfig, require
+from irlbench.config import PeriodicRewardConfig, require
 from irlbench.errors import DivergenceError
 from irlbench.rewards import RewardModel
 
@@ -45,11 +45,10 @@ def time_weights(T: int, alpha: float) -> np.ndarray:
 
 
 @dataclass
-class TwcirlConfig(MethodConfig):
+class TwcirlConfig(PeriodicRewardConfig):
     name: str = "twcirl"
     alpha: float = 0.02  # steepness of the time weights, per env step
     max_trajectories: int = 100  # agent episodes kept (the most recent); expert demos always kept
-    update_every: int = 4096  # env steps between reward refits (checked at each PPO rollout end)
     updates_per_round: int = 50  # Adam steps per refit (and for the initial fit on the demos)
     batch_size: int = 256  # labelled states per Adam step
     learning_rate: float = 1.0e-3
@@ -57,17 +56,13 @@ class TwcirlConfig(MethodConfig):
     n_hidden: int = 2
 
     def __post_init__(self):
+        super().__post_init__()
         require(self.alpha > 0, "method.alpha", "> 0", self.alpha)
         require(self.max_trajectories >= 1, "method.max_trajectories", ">= 1", self.max_trajectories)
-        require(self.update_every >= 1, "method.update_every", ">= 1", self.update_every)
         require(self.updates_per_round >= 1, "method.updates_per_round", ">= 1", self.updates_per_round)
         require(self.batch_size >= 1, "method.batch_size", ">= 1", self.batch_size)
         require(self.learning_rate > 0, "method.learning_rate", "> 0", self.learning_rate)
         require(self.hidden_size >= 1, "method.hidden_size", ">= 1", self.hidden_size)
-
-    def check_against(self, run: RunConfig) -> None:
-        require(self.update_every <= run.experiment.total_timesteps, "method.update_every",
-                f"<= experiment.total_timesteps ({run.experiment.total_timesteps})", self.update_every)
 
 
 def labelled(episode: Episode, alpha: float) -> tuple[np.ndarray, np.ndarray]:
