@@ -19,6 +19,16 @@ def test_projection_step_by_hand():
     assert t == pytest.approx(1.0)
 
 
+def test_projection_step_by_hand_away_from_the_origin():
+    # mu_bar = 0 above hides a dropped "mu_bar +"; here mu_bar = (1, 1), mu_i = (3, 2), mu_E = (2, 3):
+    # d = (2, 1), d.d = 5, d.(mu_E - mu_bar) = (2, 1).(1, 2) = 4, coefficient 4/5 = 0.8 (inside [0, 1]),
+    # mu_bar' = (1 + 1.6, 1 + 0.8) = (2.6, 1.8), w = (2 - 2.6, 3 - 1.8) = (-0.6, 1.2), t = sqrt(0.36 + 1.44)
+    mu_bar, w, t = projection_step(np.array([1.0, 1.0]), np.array([3.0, 2.0]), np.array([2.0, 3.0]))
+    np.testing.assert_allclose(mu_bar, [2.6, 1.8])
+    np.testing.assert_allclose(w, [-0.6, 1.2])
+    assert t == pytest.approx(1.3416407864998738)  # sqrt 1.8
+
+
 def test_projection_coefficient_is_clipped_to_the_segment():
     mu_e = np.array([1.0, 1.0])
     # mu_i = (-2, 0): coefficient -2/4 < 0 (a worse policy) -> mu_bar stays, t = sqrt 2

@@ -24,10 +24,13 @@ def test_temporal_loss_matches_hand_computation():
 
 
 def test_separation_loss_matches_hand_computation():
-    r_expert, r_agent = torch.tensor([1.0, -1.0, 0.0]), torch.tensor([0.0, 0.0, 0.0])
-    # margins: 0.05 - 1 = -0.95, 0.05 + 1 = 1.05, 0.05 - 0 = 0.05
-    expected = (softplus(-0.95) + softplus(1.05) + softplus(0.05)) / 3
-    assert separation_loss(r_expert, r_agent, margin=0.05).item() == pytest.approx(expected, rel=1e-6)
+    # Agent rewards differ per element and from the expert's, so swapping expert and agent changes the value
+    # (with an all-zero agent, r_E = (1, -1, 0) gives the same margins either way).
+    r_expert, r_agent = torch.tensor([1.0, -1.0, 0.0]), torch.tensor([0.25, 0.5, -2.0])
+    # margin - (r_E - r_pi): 0.05 - 0.75 = -0.7, 0.05 + 1.5 = 1.55, 0.05 - 2 = -1.95
+    # (softplus(-0.7) + softplus(1.55) + softplus(-1.95)) / 3 = (0.4031860 + 1.7424765 + 0.1330211) / 3 = 0.7595612
+    # (expert/agent swapped: margins 0.8, -1.45, 2.05 -> 1.1843070)
+    assert separation_loss(r_expert, r_agent, margin=0.05).item() == pytest.approx(0.759561196514968, rel=1e-6)
 
 
 def test_losses_decrease_when_rewards_respect_the_order():
