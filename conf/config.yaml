@@ -28,4 +28,4 @@ hydra:
     chdir: false
     config:
       override_dirname:
-        exclude_keys: [sweep_name, progress_bar, resume, torch_threads, logger, demos.cache_dir]
+        exclude_keys: ${irlbench_result_neutral_keys:}  # irlbench.config.RESULT_NEUTRAL_KEYS

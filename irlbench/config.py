@@ -1,8 +1,9 @@
 """Typed configuration: one dataclass schema per Hydra group, validated before training.
 
 Values live in ``conf/``; these schemas give their types and the rules they must obey.
-``register_configs`` stores every schema in Hydra's ConfigStore as ``<group>/<name>_config``
-(the YAML files start with ``defaults: [<name>_config, _self_]``).
+``irlbench.registry.register_configs`` stores every schema in Hydra's ConfigStore as
+``<group>/<name>_config`` (the YAML files start with ``defaults: [<name>_config, _self_]``).
+Method schemas live with their method (``irlbench/algos/<name>.py``); this module imports no method.
 """
 
 from __future__ import annotations
@@ -10,10 +11,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Dict, Optional
 
-from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 from irlbench.errors import ConfigError
+
+# Settings that cannot change a job's result. The one list behind the job's config hash (resume),
+# Hydra's sweep folder names (conf/config.yaml reads it through the resolver below) and the
+# report's variant labels.
+RESULT_NEUTRAL_KEYS = ("progress_bar", "resume", "logger", "torch_threads", "sweep_name", "demos.cache_dir")
+if not OmegaConf.has_resolver("irlbench_result_neutral_keys"):
+    OmegaConf.register_new_resolver("irlbench_result_neutral_keys", lambda: list(RESULT_NEUTRAL_KEYS))
 
 
 def require(condition: bool, name: str, rule: str, value: Any) -> None:
@@ -24,14 +31,16 @@ def require(condition: bool, name: str, rule: str, value: Any) -> None:
 
 @dataclass
 class EnvConfig:
+    """The task: a key of ``irlbench.envs.ENVS`` (which holds its gym id and horizon) and its options."""
+
     name: str = MISSING
-    gym_id: str = MISSING
-    kwargs: Dict[str, Any] = field(default_factory=dict)  # passed to gymnasium.make
+    kwargs: Dict[str, Any] = field(default_factory=dict)  # passed to gymnasium.make, checked by the env
 
     def __post_init__(self):
         from irlbench.envs import ENVS
 
         require(self.name in ENVS, "env.name", f"one of {sorted(ENVS)}", self.name)
+        ENVS[self.name].check_options(dict(self.kwargs))
 
 
 @dataclass
@@ -53,6 +62,11 @@ class PPOConfig:
     use_sde: bool = False
     sde_sample_freq: int = -1
     policy_kwargs: Dict[str, Any] = field(default_factory=dict)
+    # SB3's VecNormalize. Only the policy sees normalized observations; every method learns from and
+    # pays rewards on raw ones. A reward normalization applies to whatever reward a method pays.
+    normalize_observations: bool = False
+    normalize_rewards: bool = False
+    clip_observations: float = 10.0  # bound of normalized observations (VecNormalize's clip_obs)
 
     def __post_init__(self):
         for name in ("n_envs", "n_steps", "batch_size", "n_epochs"):
@@ -60,15 +74,17 @@ class PPOConfig:
         require(0 < self.gamma <= 1, "ppo.gamma", "in (0, 1]", self.gamma)
         require(0 <= self.gae_lambda <= 1, "ppo.gae_lambda", "in [0, 1]", self.gae_lambda)
         require(self.learning_rate > 0, "ppo.learning_rate", "> 0", self.learning_rate)
+        require(self.clip_observations > 0, "ppo.clip_observations", "> 0", self.clip_observations)
 
     @property
     def rollout_size(self) -> int:
         return self.n_envs * self.n_steps
 
     def sb3_kwargs(self) -> dict:
-        """Keyword arguments for ``stable_baselines3.PPO`` (everything but policy and n_envs)."""
+        """Keyword arguments for ``stable_baselines3.PPO`` (everything but the policy and the env's settings)."""
         kwargs = OmegaConf.to_container(OmegaConf.structured(self), resolve=True)
-        kwargs.pop("policy"), kwargs.pop("n_envs")
+        for key in ("policy", "n_envs", "normalize_observations", "normalize_rewards", "clip_observations"):
+            kwargs.pop(key)
         return kwargs
 
 
@@ -77,7 +93,7 @@ class ExperimentConfig:
     """Budgets. ``smoke``: seconds (tests); ``quick``: minutes; ``paper``: the published runs."""
 
     name: str = MISSING
-    total_timesteps: int = MISSING
+    total_timesteps: int = MISSING  # env steps; rounded up to whole PPO rollouts, the same for every method
     eval_every: int = MISSING  # env steps between evaluations (rounded up to whole rollouts)
     n_eval_episodes: int = 20  # deterministic episodes per evaluation, on the true reward
 
@@ -166,20 +182,6 @@ class RunConfig:
         require(self.ppo.batch_size <= rollout, "ppo.batch_size",
                 f"<= the rollout size {rollout}", self.ppo.batch_size)
         self.method.check_against(self)
-
-
-def register_configs() -> None:
-    """Store every schema in Hydra's ConfigStore (called once, before ``@hydra.main`` composes)."""
-    from irlbench.algos import METHODS
-
-    store = ConfigStore.instance()
-    store.store(name="run_config", node=RunConfig)
-    store.store(group="env", name="env_config", node=EnvConfig)
-    store.store(group="ppo", name="ppo_config", node=PPOConfig)
-    store.store(group="experiment", name="experiment_config", node=ExperimentConfig)
-    store.store(group="logger", name="logger_config", node=LoggerConfig)
-    for name, method in METHODS.items():
-        store.store(group="method", name=f"{name}_config", node=method.config_class)
 
 
 def to_run_config(cfg: DictConfig) -> RunConfig:

@@ -7,7 +7,7 @@ from typing import Callable
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 Policy = Callable[[np.ndarray], np.ndarray]  # batch of observations -> batch of actions
 
@@ -33,7 +33,9 @@ class EvalResult:
 
 
 class Evaluator:
-    """Runs ``n_episodes`` episodes side by side, one per env, on a seeded DummyVecEnv.
+    """Runs ``n_episodes`` episodes side by side, one per env: episode i starts from the reset seeded
+    ``seed + i``, at every call, so every evaluation of a job (and its reference levels) runs the
+    very same initial states.
 
     The benchmark's envs have a fixed horizon, so all episodes end on the same step; an env that
     ends episodes at different times is refused rather than silently mis-scored.
@@ -41,9 +43,10 @@ class Evaluator:
 
     def __init__(self, gym_id: str, env_kwargs: dict, n_episodes: int, seed: int):
         self.venv = DummyVecEnv([lambda: gym.make(gym_id, **env_kwargs)] * n_episodes)
-        self.venv.seed(seed)
+        self.seed = seed
 
     def evaluate(self, policy: Policy) -> EvalResult:
+        self.venv.seed(self.seed)  # SB3 applies a seed to the next reset only: re-seed every time
         obs = self.venv.reset()
         observations, rewards = [], []
         while True:
@@ -65,8 +68,12 @@ class Evaluator:
         self.venv.close()
 
 
-def sb3_policy(model) -> Policy:
-    return lambda obs: model.predict(obs, deterministic=True)[0]
+def sb3_policy(model, normalizer: VecNormalize | None = None) -> Policy:
+    """The deterministic policy on raw observations; with ``normalizer``, normalized by its (frozen)
+    statistics first, as the policy saw them in training."""
+    if normalizer is None:
+        return lambda obs: model.predict(obs, deterministic=True)[0]
+    return lambda obs: model.predict(normalizer.normalize_obs(obs), deterministic=True)[0]
 
 
 def expert_policy(expert: Callable[[np.ndarray], np.ndarray]) -> Policy:

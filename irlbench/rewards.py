@@ -16,7 +16,6 @@ import torch
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from torch import nn
 
-from irlbench.errors import DivergenceError
 
 
 class RewardModel(nn.Module):
@@ -93,7 +92,7 @@ class RelabelRewardVecEnv(VecEnvWrapper):
     """Replaces the env reward by ``reward_fn(s_t)`` before PPO sees it.
 
     The true reward stays visible only to the Monitor wrappers inside (episode returns for logging)
-    and is copied to ``info["true_reward"]``. A non-finite learned reward raises DivergenceError.
+    and is copied to ``info["true_reward"]``.
     """
 
     def __init__(self, venv: VecEnv, reward_fn: Callable[[np.ndarray], np.ndarray]):
@@ -108,8 +107,6 @@ class RelabelRewardVecEnv(VecEnvWrapper):
     def step_wait(self):
         obs, true_rewards, dones, infos = self.venv.step_wait()
         rewards = np.asarray(self.reward_fn(self._last_obs), dtype=np.float32).reshape(self.num_envs)
-        if not np.all(np.isfinite(rewards)):
-            raise DivergenceError("learned reward")
         for info, true_reward in zip(infos, true_rewards):
             info["true_reward"] = float(true_reward)
         self._last_obs = obs  # after an auto-reset this is already the next episode's s_0

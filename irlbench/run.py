@@ -17,7 +17,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from irlbench.config import register_configs, to_run_config
+from irlbench.config import to_run_config
 from irlbench.errors import ConfigError, InputError
 from irlbench.trainer import Job, finished_summary
 
@@ -34,8 +34,6 @@ def fail(exc: Exception) -> NoReturn:
     print(f"irlbench: {exc}", file=sys.stderr)
     sys.exit(2)
 
-
-register_configs()
 
 
 @hydra.main(config_path=config_dir(), config_name="config", version_base="1.3")
@@ -55,11 +53,13 @@ def main(cfg: DictConfig) -> float | None:
     job = Job(run, out_dir, overrides=list(hydra_cfg.overrides.task))
     try:
         summary = job.execute()
-    except Exception as exc:
+    except InputError as exc:  # bad input found once the job started (e.g. a demos file): one line
         if multirun:
             return None  # recorded as failed in summary.json; the other jobs go on
-        if isinstance(exc, InputError):
-            fail(exc)
+        fail(exc)
+    except Exception:
+        if multirun:
+            return None
         raise
     return (summary.get("final") or {}).get("eval_return_mean")
 

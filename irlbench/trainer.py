@@ -1,14 +1,22 @@
 """One job: demonstrations -> method + PPO -> evaluations on the true reward -> artifacts.
 
+The job owns the loop for every method. Training env, inner to outer: the env's own VecEnv (with
+Monitor), ``RolloutRecorder`` (raw states and episodes for the method), the method's
+``reward_env`` (the reward PPO is paid), a finite-reward check, then, if the PPO settings ask for
+it, ``VecNormalize`` (only the policy sees normalized observations). ``PPO.learn`` runs the whole
+budget, rounded up to whole rollouts for every method alike; at each rollout end, before PPO's
+update, the method's ``on_rollout_end`` runs, then an evaluation if ``eval_every`` steps passed.
+
 Artifacts of a job (in its output folder), all written to ``partial/`` first and moved into
 place at the end, ``summary.json`` last, so a finished result is never replaced by a partial one:
 
 - ``config.yaml``: the resolved config;           - ``metrics.csv``: one row per evaluation;
 - ``summary.json``: status ok/diverged/failed, final metrics, reference levels, git revision;
-- ``policy.zip``: the SB3 PPO policy;              - ``reward_model.pt``: the reward's state_dict;
+- ``policy.zip``: the SB3 PPO policy;              - ``vecnormalize.pkl``: its observation
+  normalization statistics (only with ``ppo.normalize_*``; ``VecNormalize.load``);
+- ``reward_model.pt``: the reward's state_dict;   - ``demos.npz``: the demonstrations used;
 - ``reward.pt``: the reward as TorchScript, float32 [B, obs_dim] -> [B] (``torch.jit.load``);
-- ``demos.npz``: the demonstrations used;          - ``eval_rollouts.npz``: the final evaluation's
-  observations and true rewards (for reward-recovery metrics on agent-visited states).
+- ``eval_rollouts.npz``: the final evaluation's raw observations and true rewards.
 """
 
 from __future__ import annotations
@@ -29,32 +37,48 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.utils import set_random_seed
-from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecEnvWrapper, VecNormalize
 
-from irlbench.algos import METHODS, Method, MethodContext
-from irlbench.config import RunConfig
+from irlbench.algos.base import Method, MethodContext, TrainingStats
+from irlbench.config import RESULT_NEUTRAL_KEYS, RunConfig
 from irlbench.demos import Demonstrations, load_or_record
 from irlbench.envs import ENVS
-from irlbench.errors import DivergenceError
+from irlbench.errors import DivergenceError, InputError
 from irlbench.evaluation import Evaluator, EvalResult, expert_policy, random_policy, sb3_policy
 from irlbench.metrics_log import MetricsLog
+from irlbench.registry import METHODS
 from irlbench.rewards import export_torchscript
+from irlbench.rollouts import RolloutRecorder
 
 log = logging.getLogger(__name__)
 
 ARTIFACTS = ("config.yaml", "metrics.csv", "policy.zip", "reward_model.pt", "reward.pt", "demos.npz",
              "eval_rollouts.npz")
+OPTIONAL_ARTIFACTS = ("vecnormalize.pkl",)  # written only where the PPO settings normalize
 EVAL_SEED_OFFSET = 1_000_000  # eval episodes never share initial states with training envs
 
 
+def _without(data: dict, dotted_key: str) -> None:
+    *parents, last = dotted_key.split(".")
+    for key in parents:
+        data = data.get(key, {})
+    data.pop(last, None)
+
+
 def config_hash(run: RunConfig) -> str:
-    """Identity of a job's result: the config without settings that cannot change it."""
+    """Identity of a job's result: the config without the settings that cannot change it."""
     data = asdict(run)
-    for key in ("progress_bar", "resume", "logger", "torch_threads", "sweep_name"):
-        data.pop(key)
+    for key in RESULT_NEUTRAL_KEYS:
+        _without(data, key)
     return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def rounded_budget(total_timesteps: int, rollout_size: int) -> int:
+    """The env steps a job runs: whole PPO rollouts, at least ``total_timesteps``."""
+    return math.ceil(total_timesteps / rollout_size) * rollout_size
 
 
 def git_revision() -> str:
@@ -90,14 +114,117 @@ def _check_finite_policy(ppo: PPO) -> None:
         raise DivergenceError("policy parameters", ppo.num_timesteps)
 
 
+class FiniteRewardCheck(VecEnvWrapper):
+    """Stops the job as diverged when the reward a method pays PPO is NaN or inf."""
+
+    def reset(self):
+        return self.venv.reset()
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        if not np.all(np.isfinite(rewards)):
+            raise DivergenceError("learned reward")
+        return obs, rewards, dones, infos
+
+
+class RolloutEndHook(BaseCallback):
+    """The job's one callback into ``PPO.learn``: at each rollout end, before PPO's update."""
+
+    def __init__(self, job: Job):
+        super().__init__()
+        self.job = job
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self.job.on_rollout_end()
+
+
 class Job:
+    """setup -> learn -> save, with ``summary.json`` written whatever happens (see ``execute``)."""
+
     def __init__(self, run: RunConfig, out_dir: Path, overrides: list[str] | None = None):
-        self.run, self.out_dir, self.overrides = run, Path(out_dir), overrides or []
+        self.run = run
+        self.out_dir = Path(out_dir)
+        self.overrides = list(overrides or [])
         self.staging = self.out_dir / "partial"
         self.env_info = ENVS[run.env.name]
+        self.total_timesteps = rounded_budget(run.experiment.total_timesteps, run.ppo.rollout_size)
         self.start = time.perf_counter()
+        self.metrics: MetricsLog | None = None
+        self.method: Method | None = None
+        self.ppo: PPO | None = None
+        self.recorder: RolloutRecorder | None = None
+        self.normalizer: VecNormalize | None = None
+        self.evaluator: Evaluator | None = None
+        self.latest_stats: TrainingStats = {}
+        self.last_eval_at = -1  # env steps of the latest evaluation row
+        self.last_eval_updates = -1  # PPO's update count at that evaluation
+        self.last_result: EvalResult | None = None
+        self.summary = {"method": run.method.name, "env": run.env.name, "gym_id": self.env_info.gym_id,
+                        "seed": run.seed, "experiment": run.experiment.name, "config_hash": config_hash(run),
+                        "overrides": self.overrides, "git_revision": git_revision(),
+                        "requested_total_timesteps": run.experiment.total_timesteps,
+                        "total_timesteps": self.total_timesteps, "status": "failed", "error": None,
+                        "diverged_at_timestep": None, "timesteps_done": 0, "reference": None, "final": None}
 
-    # -- setup ---------------------------------------------------------------------------------
+    # -- the job ---------------------------------------------------------------------------------
+    def execute(self) -> dict:
+        """Run the job; ``summary.json`` is written in every case (ok, diverged, failed).
+        A failure is re-raised after it is recorded (the CLI decides how to show it)."""
+        try:
+            self.setup()
+            self.learn()
+            self.save()
+            self.summary.update(status="ok", final=self.metrics.rows[-1])
+        except DivergenceError as exc:
+            log.warning("run diverged: %s", exc)
+            at = exc.timesteps if exc.timesteps is not None else (self.ppo.num_timesteps if self.ppo else 0)
+            self.summary.update(status="diverged", error=str(exc), diverged_at_timestep=at)
+        except InputError as exc:
+            log.error("run failed: %s", exc)
+            self.summary.update(error=f"{type(exc).__name__}: {exc}")
+            raise
+        except Exception as exc:
+            log.error("run failed:\n%s", traceback.format_exc())
+            self.summary.update(error=f"{type(exc).__name__}: {exc}")
+            raise
+        finally:
+            self._finish()
+        return self.summary
+
+    # -- setup -------------------------------------------------------------------------------------
+    def setup(self) -> None:
+        run, env_kwargs = self.run, dict(self.run.env.kwargs)
+        if self.staging.exists():
+            shutil.rmtree(self.staging)
+        self.staging.mkdir(parents=True)
+        (self.staging / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(run)))
+        self.metrics = MetricsLog(self.staging / "metrics.csv", run.logger, f"{run.method.name}-{run.env.name}-s{run.seed}",
+                                  run.sweep_name, asdict(run), self.total_timesteps, run.progress_bar,
+                                  wandb_dir=self.out_dir)
+        if self.total_timesteps != run.experiment.total_timesteps:
+            log.info("budget %d rounded up to %d env steps (whole rollouts of %d)", run.experiment.total_timesteps,
+                     self.total_timesteps, run.ppo.rollout_size)
+        torch.set_num_threads(run.torch_threads)
+        set_random_seed(run.seed)
+        probe_env = gym.make(self.env_info.gym_id, **env_kwargs)
+        demos = self._demonstrations(probe_env)
+        demos.save(self.staging / "demos.npz")
+        method_class = METHODS[run.method.name]
+        context = MethodContext(
+            demos=demos, observation_space=probe_env.observation_space, action_space=probe_env.action_space,
+            horizon=self.env_info.horizon, rollout_size=run.ppo.rollout_size, out_dir=self.staging, seed=run.seed,
+            true_state_reward=self.env_info.state_reward if method_class.uses_true_reward else None)
+        self.method = method_class(run.method, context)
+        self.ppo = PPO(run.ppo.policy, self._training_env(env_kwargs), seed=run.seed, device=run.device, verbose=0,
+                       **run.ppo.sb3_kwargs())
+        eval_seed = run.seed + EVAL_SEED_OFFSET
+        self.evaluator = Evaluator(self.env_info.gym_id, env_kwargs, run.experiment.n_eval_episodes, eval_seed)
+        self.summary["reference"] = self._reference_levels(probe_env, eval_seed)
+        probe_env.close()
+
     def _demonstrations(self, probe_env: gym.Env) -> Demonstrations:
         cfg = self.run.demos
         if cfg.path:
@@ -106,121 +233,90 @@ class Job:
         demos.check_matches(probe_env)
         return demos
 
-    def _setup(self) -> tuple[Method, PPO]:
-        run, env_kwargs = self.run, dict(self.run.env.kwargs)
-        torch.set_num_threads(run.torch_threads)
-        set_random_seed(run.seed)
-        probe_env = gym.make(self.env_info.gym_id, **env_kwargs)
-        self.demos = self._demonstrations(probe_env)
-        self.demos.save(self.staging / "demos.npz")
-        context = MethodContext(demos=self.demos, observation_space=probe_env.observation_space,
-                                action_space=probe_env.action_space, env_info=self.env_info, run=run,
-                                out_dir=self.staging, seed=run.seed)
-        method = METHODS[run.method.name](run.method, context)
-        train_env = make_vec_env(self.env_info.gym_id, n_envs=run.ppo.n_envs, seed=run.seed,
-                                 env_kwargs=env_kwargs, vec_env_cls=DummyVecEnv)
-        ppo = PPO(run.ppo.policy, method.wrap_env(train_env), seed=run.seed, device=run.device, verbose=0,
-                  **run.ppo.sb3_kwargs())
-        eval_seed = run.seed + EVAL_SEED_OFFSET
-        self.evaluator = Evaluator(self.env_info.gym_id, env_kwargs, run.experiment.n_eval_episodes, eval_seed)
-        self.reference = self._reference_levels(probe_env, env_kwargs, eval_seed)
-        probe_env.close()
-        return method, ppo
+    def _training_env(self, env_kwargs: dict) -> VecEnv:
+        ppo_cfg = self.run.ppo
+        venv = make_vec_env(self.env_info.gym_id, n_envs=ppo_cfg.n_envs, seed=self.run.seed, env_kwargs=env_kwargs,
+                            vec_env_cls=DummyVecEnv)
+        self.recorder = RolloutRecorder(venv)
+        venv = FiniteRewardCheck(self.method.reward_env(self.recorder))
+        if ppo_cfg.normalize_observations or ppo_cfg.normalize_rewards:
+            venv = self.normalizer = VecNormalize(venv, norm_obs=ppo_cfg.normalize_observations,
+                                                  norm_reward=ppo_cfg.normalize_rewards,
+                                                  clip_obs=ppo_cfg.clip_observations, gamma=ppo_cfg.gamma)
+        return venv
 
-    def _reference_levels(self, probe_env: gym.Env, env_kwargs: dict, eval_seed: int) -> dict:
-        """Expert and random-policy scores on the same evaluation episodes (for normalized scores)."""
+    def _reference_levels(self, probe_env: gym.Env, eval_seed: int) -> dict:
+        """Expert and random-policy scores on the job's evaluation episodes (for normalized scores)."""
         levels = {}
         for name, policy in (("expert", expert_policy(self.env_info.make_expert(probe_env))),
                              ("random", random_policy(probe_env.action_space, eval_seed))):
-            evaluator = Evaluator(self.env_info.gym_id, env_kwargs, self.run.experiment.n_eval_episodes, eval_seed)
-            metrics = evaluator.evaluate(policy).metrics()
-            evaluator.close()
+            metrics = self.evaluator.evaluate(policy).metrics()
             levels[f"{name}_return_mean"] = metrics["eval_return_mean"]
             levels[f"{name}_success_rate"] = metrics["eval_success_rate"]
         return levels
 
-    # -- evaluation ----------------------------------------------------------------------------
-    def _evaluate(self, method: Method, ppo: PPO) -> EvalResult:
-        result = self.evaluator.evaluate(sb3_policy(ppo))
+    # -- learning ------------------------------------------------------------------------------------
+    def learn(self) -> None:
+        self._evaluate()
+        self.ppo.learn(self.total_timesteps, callback=RolloutEndHook(self))
+        _check_finite_policy(self.ppo)
+        self._evaluate_final_policy()
+
+    def on_rollout_end(self) -> None:
+        """The method's update on the finished rollout, then (if due) an evaluation; PPO updates after."""
+        ppo = self.ppo
+        _check_finite_policy(ppo)
+        self.latest_stats.update(self.method.on_rollout_end(self.recorder.pop_rollout(ppo.num_timesteps)))
+        if ppo.num_timesteps - self.last_eval_at >= self.run.experiment.eval_every:
+            self._evaluate()
+
+    def _evaluate(self) -> EvalResult:
+        ppo = self.ppo
+        result = self.evaluator.evaluate(sb3_policy(ppo, self.normalizer))
         states = torch.as_tensor(result.observations.reshape(-1, result.observations.shape[-1]))
         with torch.inference_mode():
-            learned = method.reward_module()(states).numpy()
+            learned = self.method.reward_module()(states).numpy()
         if not np.all(np.isfinite(learned)):
             raise DivergenceError("learned reward", ppo.num_timesteps)
         row = {"timesteps": ppo.num_timesteps, **result.metrics(),
                "learned_reward_mean": float(learned.mean()), "learned_reward_std": float(learned.std()),
-               **method.latest_losses, "wall_time_s": time.perf_counter() - self.start}
+               **self.latest_stats, "wall_time_s": time.perf_counter() - self.start}
         self.metrics.log(row)
         # PPO counts its gradient steps in _n_updates (SB3 has no public counter).
         self.last_eval_at, self.last_eval_updates, self.last_result = ppo.num_timesteps, ppo._n_updates, result
         return result
 
-    def _evaluate_final_policy(self, method: Method, ppo: PPO) -> EvalResult:
+    def _evaluate_final_policy(self) -> EvalResult:
         """The last row must describe the saved policy. An evaluation at the last rollout's end ran
         before PPO's update on that rollout: it is replaced by one of the updated policy."""
-        if ppo._n_updates == self.last_eval_updates:
+        if self.ppo._n_updates == self.last_eval_updates:
             return self.last_result
-        if ppo.num_timesteps == self.last_eval_at:
+        if self.ppo.num_timesteps == self.last_eval_at:
             self.metrics.retract_last()
-        return self._evaluate(method, ppo)
+        return self._evaluate()
 
-    def _on_rollout_end(self, method: Method, ppo: PPO) -> None:
-        _check_finite_policy(ppo)
-        if ppo.num_timesteps - self.last_eval_at >= self.run.experiment.eval_every:
-            self._evaluate(method, ppo)
-
-    # -- the job -------------------------------------------------------------------------------
-    def execute(self) -> dict:
-        run = self.run
-        if self.staging.exists():
-            shutil.rmtree(self.staging)
-        self.staging.mkdir(parents=True)
-        (self.staging / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(run)))
-        summary = {"method": run.method.name, "env": run.env.name, "gym_id": self.env_info.gym_id,
-                   "seed": run.seed, "experiment": run.experiment.name, "config_hash": config_hash(run),
-                   "overrides": self.overrides, "git_revision": git_revision(),
-                   "total_timesteps": run.experiment.total_timesteps, "status": "failed", "error": None,
-                   "diverged_at_timestep": None, "timesteps_done": 0}
-        self.metrics = MetricsLog(self.staging / "metrics.csv", run.logger, f"{run.method.name}-{run.env.name}-s{run.seed}",
-                                  run.sweep_name, asdict(run), run.experiment.total_timesteps,
-                                  run.progress_bar, wandb_dir=self.out_dir)
-        ppo = None
-        try:
-            method, ppo = self._setup()
-            summary["reference"] = self.reference
-            self.last_eval_at = 0
-            self._evaluate(method, ppo)
-            method.learn(ppo, run.experiment.total_timesteps, lambda model: self._on_rollout_end(method, model))
-            _check_finite_policy(ppo)
-            self._save_models(method, ppo, self._evaluate_final_policy(method, ppo))
-            summary.update(status="ok", final=self.metrics.rows[-1])
-        except DivergenceError as exc:
-            log.warning("run diverged: %s", exc)
-            at = exc.timesteps if exc.timesteps is not None else (ppo.num_timesteps if ppo else 0)
-            summary.update(status="diverged", error=str(exc), diverged_at_timestep=at)
-        except Exception as exc:
-            log.error("run failed:\n%s", traceback.format_exc())
-            summary.update(status="failed", error=f"{type(exc).__name__}: {exc}")
-            self._finish(summary, ppo)
-            raise
-        self._finish(summary, ppo)
-        return summary
-
-    def _save_models(self, method: Method, ppo: PPO, final: EvalResult) -> None:
-        ppo.save(self.staging / "policy.zip")
-        reward = method.reward_module()
+    # -- artifacts -----------------------------------------------------------------------------------
+    def save(self) -> None:
+        final = self.last_result
+        self.ppo.save(self.staging / "policy.zip")
+        if self.normalizer is not None:
+            self.normalizer.save(str(self.staging / "vecnormalize.pkl"))
+        reward = self.method.reward_module()
         torch.save(reward.state_dict(), self.staging / "reward_model.pt")
         export_torchscript(reward, int(final.observations.shape[-1]), self.staging / "reward.pt")
         np.savez_compressed(self.staging / "eval_rollouts.npz", observations=final.observations,
                             rewards=final.rewards.astype(np.float32), successes=final.successes)
 
-    def _finish(self, summary: dict, ppo: PPO | None) -> None:
-        summary["timesteps_done"] = 0 if ppo is None else int(ppo.num_timesteps)
+    def _finish(self) -> None:
+        summary = self.summary
+        summary["timesteps_done"] = 0 if self.ppo is None else int(self.ppo.num_timesteps)
         summary["wall_time_s"] = time.perf_counter() - self.start
-        self.metrics.close(summary["status"])
-        if hasattr(self, "evaluator"):
+        if self.metrics is not None:
+            self.metrics.close(summary["status"])
+        if self.evaluator is not None:
             self.evaluator.close()
-        for name in ARTIFACTS:
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        for name in (*ARTIFACTS, *OPTIONAL_ARTIFACTS):
             if (self.staging / name).exists():
                 (self.staging / name).replace(self.out_dir / name)
             elif (self.out_dir / name).exists():

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import torch
 
-from irlbench.algos import METHODS
+from irlbench.registry import METHODS
 from irlbench.trainer import ARTIFACTS, Job
 from tests.conftest import read_summary
 from tests.helpers import compose_run

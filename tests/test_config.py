@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from irlbench.algos import METHODS
+from irlbench.registry import METHODS
 from irlbench.envs import ENVS
 from irlbench.errors import ConfigError
 from irlbench.run import config_dir
@@ -72,3 +72,40 @@ def test_cli_wrong_type_is_refused_by_the_schema(cli):
     _, proc = cli("method.alpha=abc", check=False)
     assert proc.returncode != 0
     assert "method.alpha" in proc.stderr and "could not be converted to Float" in proc.stderr
+
+
+def test_settings_that_cannot_change_a_result_are_listed_once():
+    from hydra import compose, initialize_config_dir
+
+    from irlbench.config import RESULT_NEUTRAL_KEYS
+    from irlbench.trainer import config_hash
+
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("config", return_hydra_config=True)
+    assert list(cfg.hydra.job.config.override_dirname.exclude_keys) == list(RESULT_NEUTRAL_KEYS)
+    base = config_hash(compose_run())
+    for override in ("torch_threads=2", "demos.cache_dir=/elsewhere", "progress_bar=true", "logger=wandb"):
+        assert config_hash(compose_run(override)) == base, override
+    assert config_hash(compose_run("ppo.learning_rate=0.002")) != base
+
+
+def test_config_imports_no_method():
+    import subprocess
+    import sys
+
+    code = "import sys, irlbench.config; assert 'irlbench.algos' not in sys.modules, sorted(sys.modules)"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_the_env_registry_is_the_one_source_of_gym_id_and_horizon():
+    import dataclasses
+
+    import gymnasium as gym
+
+    from irlbench.config import EnvConfig
+
+    assert "gym_id" not in {f.name for f in dataclasses.fields(EnvConfig)}
+    for info in ENVS.values():
+        assert gym.spec(info.gym_id).max_episode_steps == info.horizon
+    for path in (CONF / "env").glob("*.yaml"):
+        assert "gym_id" not in path.read_text() and "horizon" not in path.read_text(), path

@@ -7,32 +7,20 @@ import torch
 from conftest import read_summary, run_cli
 from helpers import compose_run
 from imitation.util import networks
-from stable_baselines3 import PPO
-from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import DummyVecEnv
 
-from irlbench.algos.base import MethodContext
 from irlbench.algos.gail import Gail
-from irlbench.demos import record_expert
-from irlbench.envs import ENVS
 from irlbench.errors import DivergenceError
 from irlbench.rewards import export_torchscript
+from irlbench.trainer import Job, RolloutEndHook
 
 DISC_COLUMNS = ["loss_disc", "disc_acc", "disc_acc_expert", "disc_acc_gen", "disc_entropy"]
 
 
-def smoke_method(tmp_path, *overrides: str) -> tuple[Gail, PPO]:
-    """A Gail method and PPO built as the trainer builds them, on the smoke budget."""
-    run = compose_run("method=gail", *overrides)
-    info = ENVS[run.env.name]
-    venv = make_vec_env(info.gym_id, n_envs=run.ppo.n_envs, seed=run.seed, vec_env_cls=DummyVecEnv)
-    context = MethodContext(demos=record_expert(run.env.name, run.demos.n_trajectories, run.seed),
-                            observation_space=venv.observation_space, action_space=venv.action_space,
-                            env_info=info, run=run, out_dir=tmp_path, seed=run.seed)
-    method = Gail(run.method, context)
-    ppo = PPO(run.ppo.policy, method.wrap_env(venv), seed=run.seed, device=run.device,
-              **run.ppo.sb3_kwargs())
-    return method, ppo
+def smoke_job(tmp_path, *overrides: str) -> Job:
+    """A GAIL job after its setup (method, PPO, envs as the trainer builds them), smoke budget."""
+    job = Job(compose_run("method=gail", f"demos.cache_dir={tmp_path / 'demos'}", *overrides), tmp_path / "job")
+    job.setup()
+    return job
 
 
 def running_norm_stats(method: Gail) -> list[torch.Tensor]:
@@ -48,25 +36,27 @@ def test_demo_batch_size_beyond_expert_transitions_is_a_config_error(cli):
     assert not (run_dir / "summary.json").exists()  # refused before any training
 
 
-def test_rounds_are_ppo_rollouts_and_the_reward_is_what_ppo_gets(tmp_path):
-    method, ppo = smoke_method(tmp_path)
+def test_discriminator_trains_at_each_rollout_end_and_the_reward_is_what_ppo_gets(tmp_path, monkeypatch):
+    job = smoke_job(tmp_path)
+    method, ppo = job.method, job.ppo
     rollout = ppo.n_steps * ppo.n_envs
-    seen = []
-    method.learn(ppo, 2 * rollout, lambda model: seen.append((model.num_timesteps, dict(method.latest_losses))))
-    assert [t for t, _ in seen] == [rollout, 2 * rollout]  # once per round, one rollout per round
-    assert all(sorted(losses) == sorted(DISC_COLUMNS) and np.isfinite(list(losses.values())).all()
-               for _, losses in seen)
+    seen, update = [], method.on_rollout_end
+    monkeypatch.setattr(method, "on_rollout_end", lambda r: seen.append((r.num_timesteps, update(r))) or seen[-1][1])
+    ppo.learn(2 * rollout, callback=RolloutEndHook(job))
+    assert [t for t, _ in seen] == [rollout, 2 * rollout]  # one discriminator round per rollout
+    assert all(sorted(stats) == sorted(DISC_COLUMNS) and np.isfinite(list(stats.values())).all()
+               for _, stats in seen)
     assert running_norm_stats(method)[2] > 0  # the discriminator was trained (RunningNorm saw batches)
     obs = ppo.rollout_buffer.observations.reshape(-1, ppo.observation_space.shape[0])
     zeros = np.zeros(len(obs))
-    reward_given_to_ppo = ppo.get_env().reward_fn(obs, zeros[:, None], obs, zeros)  # imitation's wrapper
+    reward_given_to_ppo = method.gail.venv_train.reward_fn(obs, zeros[:, None], obs, zeros)  # imitation's wrapper
     with torch.inference_mode():
         exported = method.reward_module()(torch.as_tensor(obs)).numpy()
     np.testing.assert_allclose(exported, reward_given_to_ppo, rtol=1e-6)
 
 
 def test_reward_module_never_updates_running_norm(tmp_path):
-    method, _ = smoke_method(tmp_path)
+    method = smoke_job(tmp_path).method
     states = np.random.default_rng(0).normal(size=(64, 3))
     with networks.training(method.discriminator):  # non-trivial statistics, as after a discriminator step
         method.discriminator(*method.discriminator.preprocess(states, np.zeros((64, 1)), states, np.zeros(64)))
@@ -117,8 +107,9 @@ def test_state_action_discriminator_runs(cli):
 # NaN logits: imitation's statistics raise a ValueError; inf logits in a single step: an inf mean loss
 @pytest.mark.parametrize("bad_logit, n_updates", [(np.nan, 8), (np.inf, 1)])
 def test_non_finite_discriminator_loss_is_a_divergence(tmp_path, bad_logit, n_updates):
-    method, ppo = smoke_method(tmp_path, f"method.n_disc_updates_per_round={n_updates}")
+    job = smoke_job(tmp_path, f"method.n_disc_updates_per_round={n_updates}")
     # bad logits in the discriminator's training steps only (PPO's first rollout stays finite)
-    method.discriminator.mlp.register_forward_hook(lambda mlp, _, out: out * bad_logit if mlp.training else None)
+    job.method.discriminator.mlp.register_forward_hook(lambda mlp, _, out: out * bad_logit if mlp.training else None)
     with pytest.raises(DivergenceError, match="GAIL discriminator loss at timestep 1024"):
-        method.learn(ppo, 2 * ppo.n_steps * ppo.n_envs, lambda model: pytest.fail("evaluated a diverged run"))
+        job.ppo.learn(2 * job.ppo.n_steps * job.ppo.n_envs, callback=RolloutEndHook(job))
+    assert job.metrics.rows == []  # the diverged rollout was never evaluated

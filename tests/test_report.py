@@ -188,6 +188,15 @@ def test_ablation_variants_are_labelled_not_pooled():
         "gail[n_trajectories=5, use_action=true]"
 
 
+def test_every_setting_that_can_change_a_result_makes_a_variant():
+    from irlbench.report.collect import variant_label
+
+    overrides = ["experiment=paper", "ppo.learning_rate=0.001", "env.kwargs.n_substeps=10", "logger=wandb",
+                 "logger.wandb.mode=online", "torch_threads=2", "sweep_name=x", "experiment.total_timesteps=500"]
+    assert variant_label("oracle", overrides) == \
+        "oracle[env.kwargs.n_substeps=10, experiment.total_timesteps=500, ppo.learning_rate=0.001]"
+
+
 def test_target_method_of_the_improvement_probabilities(sweep, tmp_path):
     report = build_report([sweep], tmp_path / "out", reps=REPS, target="oracle").read_text()
     assert "### Probability of improvement of oracle" in report and "P(oracle > texb)" in report

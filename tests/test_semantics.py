@@ -18,7 +18,7 @@ from imitation.algorithms.adversarial.gail import RewardNetFromDiscriminatorLogi
 from imitation.rewards.reward_nets import BasicRewardNet
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from irlbench.algos.episodes import Episode
+from irlbench.rollouts import Episode
 from irlbench.algos.exbal import feature_expectations, projection_step
 from irlbench.algos.gail import ObservationReward
 from irlbench.algos.texb import TemporalPairSampler, separation_loss, temporal_loss

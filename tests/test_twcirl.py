@@ -8,16 +8,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
-from stable_baselines3 import PPO
-from stable_baselines3.common.env_util import make_vec_env
 
-import irlbench.envs  # noqa: F401  (registers irlbench/Pendulum-v1)
 from irlbench.algos.base import MethodContext
-from irlbench.algos.episodes import Episode, EpisodeCollector
 from irlbench.algos.twcirl import TwCirl, TwcirlConfig, time_weights
 from irlbench.demos import Demonstrations
-from irlbench.envs import ENVS
 from irlbench.errors import DivergenceError
+from irlbench.rollouts import Episode
 
 
 def hand_weight(t: int, T: int, alpha: float) -> float:
@@ -47,8 +43,8 @@ def _method(**overrides) -> TwCirl:
                            actions=np.zeros((n, horizon, 1), np.float32), returns=np.zeros(n),
                            successes=np.zeros(n, bool))
     box = gym.spaces.Box(-np.inf, np.inf, (3,))
-    context = MethodContext(demos=demos, observation_space=box, action_space=box, env_info=ENVS["pendulum"],
-                            run=None, out_dir=None, seed=0)
+    context = MethodContext(demos=demos, observation_space=box, action_space=box, horizon=horizon,
+                            rollout_size=20, out_dir=None, seed=0)
     return TwCirl(TwcirlConfig(**overrides), context)
 
 
@@ -57,13 +53,13 @@ def test_labels_come_from_is_success():
     weights = time_weights(10, method.config.alpha)
     success = Episode(np.full((10, 3), 2.0, np.float32), success=True)
     failure = Episode(np.full((10, 3), -2.0, np.float32), success=False)
-    method.update([success, failure], num_timesteps=20)
+    stats = method.update([success, failure], num_timesteps=20)
     (_, success_labels), (_, failure_labels) = method.agent
     np.testing.assert_allclose(success_labels, weights)
     np.testing.assert_allclose(failure_labels, -weights)
     # demos count as successes whatever their recorded flag (all False here)
     assert all((labels >= 0).all() for _, labels in method.expert)
-    assert method.latest_losses["twcirl_success_fraction"] == 0.5
+    assert stats["twcirl_success_fraction"] == 0.5
     with torch.no_grad():
         rewards = method.model(torch.tensor([[2.0] * 3, [-2.0] * 3]))
     assert rewards[0] > rewards[1]
@@ -83,25 +79,6 @@ def test_non_finite_loss_raises_divergence():
         method.model.head.bias.fill_(float("nan"))
     with pytest.raises(DivergenceError, match="at timestep 7"):
         method.fit(num_timesteps=7)
-
-
-def test_episode_collector_assembles_whole_episodes_across_rollouts():
-    episodes, calls = [], []
-
-    def update(new, num_timesteps):
-        episodes.extend(new)
-        calls.append(num_timesteps)
-
-    env = make_vec_env("irlbench/Pendulum-v1", n_envs=2, seed=0)
-    ppo = PPO("MlpPolicy", env, n_steps=150, batch_size=100, n_epochs=1, seed=0)
-    ppo.learn(900, callback=EpisodeCollector(update, every=1))  # rollouts end mid-episode
-    assert len(episodes) == 4 and calls == [600, 900]  # the first rollout (300 steps) completes none
-    for episode in episodes:
-        assert episode.states.shape == (200, 3) and isinstance(episode.success, bool)
-        # consecutive Pendulum states: theta_{t+1} = theta_t + theta_dot_{t+1} dt (no state lost or doubled)
-        theta = np.arctan2(episode.states[:, 1], episode.states[:, 0])
-        gap = np.angle(np.exp(1j * (theta[1:] - theta[:-1] - 0.05 * episode.states[1:, 2])))
-        np.testing.assert_allclose(gap, 0, atol=1e-4)
 
 
 def test_cli_rejects_a_bad_value_in_one_line(cli):

@@ -3,5 +3,4 @@ defaults:
   - env_config
   - _self_
 name: pendulum
-gym_id: irlbench/Pendulum-v1
 kwargs: {}

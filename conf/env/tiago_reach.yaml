@@ -2,7 +2,6 @@ defaults:
   - env_config
   - _self_
 name: tiago_reach
-gym_id: irlbench/TiagoReach-v0
 kwargs:  # passed to gymnasium.make(gym_id, **kwargs); defaults of irlbench.envs.tiago_reach.TiagoReachEnv
   max_pos_step: 0.02        # end-effector translation per control step at |action| = 1 (m)
   max_rot_step: 0.1         # end-effector rotation per control step at |action| = 1 (rad)

@@ -1,15 +1,15 @@
-"""The one interface every method implements.
+"""The one interface every method implements, and the points at which the trainer calls it.
 
-A method turns demonstrations into a state-only reward that PPO trains on. The trainer owns
-everything shared (envs, PPO settings, evaluation on the true reward, artifacts); a method owns
-only how its reward is produced and updated:
+The trainer (``irlbench.trainer.Job``) owns the loop: envs, PPO and its ``learn`` call, evaluation
+on the true reward, artifacts. A method never sees PPO or the true reward; it contributes
 
-- ``reward_module()``: the current reward r(s) as a torch module [B, obs_dim] -> [B]
-  (exported as ``reward.pt`` and drawn as a landscape);
-- ``wrap_env(venv)``: the training env PPO sees (by default: rewards relabelled by r(s_t));
-- ``callbacks()``: SB3 callbacks that update the reward from PPO's rollouts;
-- ``learn(ppo, total_timesteps, on_rollout_end)``: the training loop; the default is PPO's own
-  ``learn`` with those callbacks. ``on_rollout_end(ppo)`` must be called once per rollout.
+- ``reward_module()``: its current reward r(s), a torch module [B, obs_dim] -> [B]; the trainer
+  calls it at every evaluation (learned-reward statistics) and at export (``reward.pt``);
+- ``reward_env(venv)``: once, at setup: the env PPO trains in, with the reward replaced (default:
+  r(s_t) of ``reward_module()``); ``venv`` yields raw observations;
+- ``on_rollout_end(rollout)``: at the end of every PPO rollout, before PPO's update on it: update
+  the reward from the rollout's raw states and completed episodes; returns the statistics of that
+  update (columns of ``metrics.csv``), or ``{}`` if it made none.
 """
 
 from __future__ import annotations
@@ -17,34 +17,35 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, ClassVar
+from typing import Callable, ClassVar, Optional
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+import torch
 from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
-from irlbench.config import MethodConfig, RunConfig
+from irlbench.config import MethodConfig
 from irlbench.demos import Demonstrations
-from irlbench.envs import EnvInfo
 from irlbench.rewards import RelabelRewardVecEnv, numpy_reward
+from irlbench.rollouts import Episode, Rollout
 
-RolloutEndHook = Callable[[PPO], None]
+TrainingStats = dict[str, float]
 
 
-@dataclass
+@dataclass(frozen=True)
 class MethodContext:
-    """What a method may use. The true reward is deliberately absent."""
+    """Everything a method may use. The true reward is absent unless the method declares
+    ``uses_true_reward`` (the oracle, a reference and not a learning method)."""
 
     demos: Demonstrations
     observation_space: gym.spaces.Box
     action_space: gym.spaces.Box
-    env_info: EnvInfo
-    run: RunConfig
-    out_dir: Path
+    horizon: int  # env steps per episode (fixed)
+    rollout_size: int  # env steps per PPO rollout (n_envs * n_steps)
+    out_dir: Path  # the job's staging folder, for a method's own files
     seed: int
+    true_state_reward: Optional[Callable[[torch.Tensor], torch.Tensor]] = None
 
     @property
     def obs_dim(self) -> int:
@@ -53,36 +54,53 @@ class MethodContext:
 
 class Method(ABC):
     config_class: ClassVar[type[MethodConfig]]
+    uses_true_reward: ClassVar[bool] = False
 
     def __init__(self, config: MethodConfig, context: MethodContext):
         self.config = config
         self.context = context
         self.rng = np.random.default_rng(context.seed)
-        self.latest_losses: dict[str, float] = {}
 
     @abstractmethod
     def reward_module(self) -> nn.Module:
         """The reward PPO currently trains on, as a module mapping [B, obs_dim] to [B]."""
 
-    def wrap_env(self, venv: VecEnv) -> VecEnv:
+    @abstractmethod
+    def on_rollout_end(self, rollout: Rollout) -> TrainingStats:
+        """Update the reward from one finished rollout; the update's statistics, or {} if none was due."""
+
+    def reward_env(self, venv: VecEnv) -> VecEnv:
         return RelabelRewardVecEnv(venv, numpy_reward(self.reward_module()))
 
-    def callbacks(self) -> list[BaseCallback]:
-        return []
 
-    def learn(self, ppo: PPO, total_timesteps: int, on_rollout_end: RolloutEndHook) -> None:
-        ppo.learn(total_timesteps, callback=CallbackList([*self.callbacks(), OnRolloutEnd(on_rollout_end)]))
+class UpdateSchedule:
+    """Due at the first rollout end at least ``every`` env steps after the previous update (or the start)."""
+
+    def __init__(self, every: int):
+        self.every = every
+        self.last_update_at = 0
+
+    def due(self, num_timesteps: int) -> bool:
+        return num_timesteps - self.last_update_at >= self.every
+
+    def mark(self, num_timesteps: int) -> None:
+        self.last_update_at = num_timesteps
 
 
-class OnRolloutEnd(BaseCallback):
-    """Calls ``hook(model)`` at the end of every PPO rollout."""
+class EpisodeBatcher:
+    """For methods that learn from whole episodes: collects the rollouts' completed episodes and hands
+    them over when an update is due. A due update waits for the next rollout end if no episode has
+    completed since the previous one."""
 
-    def __init__(self, hook: RolloutEndHook):
-        super().__init__()
-        self.hook = hook
+    def __init__(self, every: int):
+        self.schedule = UpdateSchedule(every)
+        self._episodes: list[Episode] = []
 
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_rollout_end(self) -> None:
-        self.hook(self.model)
+    def add(self, rollout: Rollout) -> list[Episode] | None:
+        """The episodes completed since the last hand-over if an update is due now, else None."""
+        self._episodes += rollout.episodes
+        if not self.schedule.due(rollout.num_timesteps) or not self._episodes:
+            return None
+        self.schedule.mark(rollout.num_timesteps)
+        episodes, self._episodes = self._episodes, []
+        return episodes

@@ -33,14 +33,13 @@ from typing import Optional
 
 import numpy as np
 import torch
-from stable_baselines3.common.callbacks import BaseCallback
 from torch import nn
 
-from irlbench.algos.base import Method, MethodContext
-from irlbench.algos.episodes import Episode, EpisodeCollector
+from irlbench.algos.base import EpisodeBatcher, Method, MethodContext, TrainingStats
 from irlbench.config import PeriodicRewardConfig, require
 from irlbench.demos import Demonstrations
 from irlbench.errors import ConfigError
+from irlbench.rollouts import Episode, Rollout
 
 # Centres closer than this (standardized units) are the same state sampled twice. They are left
 # in as features but kept out of sigma's median: on Pendulum 81% of the centres are the expert
@@ -144,13 +143,14 @@ class ExbalIRL(Method):
         self.mu_bar: np.ndarray | None = None
         self.iteration = 0
         self.converged = False
-        self.latest_losses = {"exbal_w_norm": 0.0, "exbal_iteration": 0}
+        self.episodes = EpisodeBatcher(config.update_every)
 
     def reward_module(self) -> nn.Module:
         return self.reward
 
-    def callbacks(self) -> list[BaseCallback]:
-        return [EpisodeCollector(self.update, self.config.update_every)]
+    def on_rollout_end(self, rollout: Rollout) -> TrainingStats:
+        episodes = self.episodes.add(rollout)
+        return {} if episodes is None else self.update(episodes)
 
     def mu(self, states: np.ndarray) -> np.ndarray:
         """Feature expectations of one trajectory's rewarded states [T, obs_dim]."""
@@ -158,10 +158,10 @@ class ExbalIRL(Method):
             features = self.reward.features(torch.as_tensor(states, dtype=torch.float32)).double().numpy()
         return feature_expectations(features, self.config.gamma, self.config.discount)
 
-    def update(self, episodes: list[Episode], num_timesteps: int) -> None:
+    def update(self, episodes: list[Episode]) -> TrainingStats:
         """One projection iteration with mu_i from ``episodes``; nothing once converged."""
         if self.converged:
-            return
+            return {}
         mu_i = np.mean([self.mu(episode.states) for episode in episodes], axis=0)
         if self.mu_bar is None:  # the first iteration: mu_bar_0 = mu(pi_0)
             self.mu_bar = mu_i
@@ -174,4 +174,4 @@ class ExbalIRL(Method):
         self.converged = t <= self.config.epsilon
         if not self.converged:
             self.reward.weights.copy_(torch.as_tensor(w / t, dtype=torch.float32))
-        self.latest_losses = {"exbal_w_norm": t, "exbal_iteration": self.iteration}
+        return {"exbal_w_norm": t, "exbal_iteration": self.iteration}

@@ -1,10 +1,12 @@
-"""GAIL baseline: imitation's adversarial trainer on the trainer's own PPO.
+"""GAIL baseline: imitation's GAIL pieces driven by the trainer's loop.
 
 The discriminator D is imitation's ``BasicRewardNet`` (state-only by default, inputs normalized by
-a ``RunningNorm``); PPO is rewarded with r = -log(1 - D(s)) (``RewardNetFromDiscriminatorLogit``).
-Each round of ``GAIL.train`` is one PPO rollout and update on that reward, then
-``n_disc_updates_per_round`` discriminator steps on ``demo_batch_size`` expert transitions against
-as many transitions drawn from that rollout.
+a ``RunningNorm``); PPO is rewarded with r = -log(1 - D(s)) (``RewardNetFromDiscriminatorLogit``)
+through imitation's ``RewardVecEnvWrapper`` over its ``BufferingWrapper``. At each rollout end
+(before PPO's update, like every method) the rollout's transitions are popped from the buffering
+env into a replay buffer of one rollout, and ``n_disc_updates_per_round`` steps of imitation's
+``train_disc`` run on ``demo_batch_size`` expert transitions against as many from that buffer.
+imitation's own loop (``GAIL.train``/``train_gen``) is never used: the trainer owns the loop.
 
 Randomness: imitation 1.0.1's adversarial trainer takes no ``rng``; it draws expert batches from
 torch's global generator and generator samples from numpy's, both seeded by the trainer.
@@ -17,26 +19,30 @@ from dataclasses import dataclass
 from typing import Optional
 
 import gymnasium as gym
+import numpy as np
 import torch
 from imitation.algorithms.adversarial.gail import GAIL, RewardNetFromDiscriminatorLogit
+from imitation.data import rollout as imitation_rollout
+from imitation.data import types as imitation_types
+from imitation.data.buffer import ReplayBuffer
 from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
 from imitation.util import logger as imitation_logger
+from imitation.util import networks
 from imitation.util.networks import RunningNorm
-from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
-from irlbench.algos.base import Method, MethodContext, RolloutEndHook
+from irlbench.algos.base import Method, MethodContext, TrainingStats
 from irlbench.config import MethodConfig, RunConfig, require
 from irlbench.envs import ENVS
 from irlbench.errors import DivergenceError
+from irlbench.rollouts import Rollout
 
 MAX_DEFAULT_DEMO_BATCH = 1024
 
-# imitation's per-round means of train_disc's statistics -> our metrics.csv columns
-DISC_STATS = {"mean/disc/disc_loss": "loss_disc", "mean/disc/disc_acc": "disc_acc",
-              "mean/disc/disc_acc_expert": "disc_acc_expert", "mean/disc/disc_acc_gen": "disc_acc_gen",
-              "mean/disc/disc_entropy": "disc_entropy"}
+# train_disc's statistics -> our metrics.csv columns (means over a round's discriminator steps)
+DISC_STATS = {"disc_loss": "loss_disc", "disc_acc": "disc_acc", "disc_acc_expert": "disc_acc_expert",
+              "disc_acc_gen": "disc_acc_gen", "disc_entropy": "disc_entropy"}
 
 
 @dataclass
@@ -87,6 +93,28 @@ class ObservationReward(nn.Module):
         return self.reward_net(obs, obs.new_zeros(batch, self.action_dim), obs, obs.new_zeros(batch))
 
 
+class _NoGenerator:
+    """What imitation's ``AdversarialTrainer`` constructor needs of a generator, for a trainer that
+    owns PPO itself: a device, and ``set_env``/``set_logger`` (the wrapped env is kept here, unused).
+    Its ``policy`` is no SB3 policy, so imitation computes no policy log-probabilities for the
+    discriminator batches; GAIL's logits do not use them (AIRL's would)."""
+
+    device = torch.device("cpu")
+    policy = object()
+
+    def __init__(self):
+        self.env: VecEnv | None = None
+
+    def set_env(self, env: VecEnv) -> None:
+        self.env = env
+
+    def get_env(self) -> VecEnv | None:
+        return self.env
+
+    def set_logger(self, logger) -> None:
+        pass
+
+
 class Gail(Method):
     config_class = GailConfig
     config: GailConfig
@@ -104,47 +132,51 @@ class Gail(Method):
             use_next_state=False, use_done=False, hid_sizes=[config.hidden_size] * config.n_hidden,
             normalize_input_layer=RunningNorm,
         )
-        # Eval mode except inside GAIL's discriminator steps (which restore it), so that rewarding
-        # PPO, evaluating and exporting never update the RunningNorm statistics.
+        # Eval mode except inside the discriminator steps, so that rewarding PPO, evaluating and
+        # exporting never update the RunningNorm statistics.
         self.discriminator.eval()
         # The same (parameter-free) transform as gail.reward_train, available before GAIL exists.
         action_dim = gym.spaces.flatdim(context.action_space)
         self.reward = ObservationReward(RewardNetFromDiscriminatorLogit(self.discriminator), action_dim)
+        self.gail: GAIL | None = None
+        self.replay: ReplayBuffer | None = None
 
     def reward_module(self) -> nn.Module:
         return self.reward.eval()
 
-    def wrap_env(self, venv: VecEnv) -> VecEnv:
-        return venv  # GAIL wraps it in its own RewardVecEnvWrapper
-
-    def learn(self, ppo: PPO, total_timesteps: int, on_rollout_end: RolloutEndHook) -> None:
-        rollout_size = ppo.n_steps * ppo.n_envs
+    def reward_env(self, venv: VecEnv) -> VecEnv:
+        """imitation's reward wrapper over its buffering env, built by its own GAIL constructor."""
         cfg = self.config
-        gail = GAIL(
+        self.gail = GAIL(
             demonstrations=self.context.demos.to_imitation(),
             demo_batch_size=self.demo_batch_size,
-            venv=ppo.get_env(),
-            gen_algo=ppo,
+            venv=venv,
+            gen_algo=_NoGenerator(),
             reward_net=self.discriminator,
             n_disc_updates_per_round=cfg.n_disc_updates_per_round,
             disc_opt_kwargs={"lr": cfg.disc_learning_rate},
-            gen_train_timesteps=rollout_size,  # one round = one PPO rollout + update
-            gen_replay_buffer_capacity=rollout_size,  # D sees only the latest rollout
-            # No output formats: the statistics reach metrics.csv below; the default prints a table
-            # on every discriminator step.
+            gen_train_timesteps=self.context.rollout_size,
+            # No output formats: the statistics reach metrics.csv through on_rollout_end; the
+            # default prints a table on every discriminator step.
             custom_logger=imitation_logger.configure(str(self.context.out_dir / "imitation_log"), format_strs=[]),
         )
+        self.replay = ReplayBuffer(self.context.rollout_size, venv)  # D sees only the latest rollout
+        return self.gail.venv_train
 
-        def end_of_round(_round: int) -> None:
-            means = gail.logger.default_logger.name_to_value  # cleared by the dump after this callback
-            self.latest_losses = {column: float(means[key]) for key, column in DISC_STATS.items()}
-            if not math.isfinite(self.latest_losses["loss_disc"]):
-                raise DivergenceError("GAIL discriminator loss", ppo.num_timesteps)
-            on_rollout_end(ppo)
-
+    def on_rollout_end(self, rollout: Rollout) -> TrainingStats:
+        trajectories, _ = self.gail.venv_buffering.pop_trajectories()
+        self.replay.store(imitation_rollout.flatten_trajectories_with_rew(trajectories))
+        steps = []
         try:
-            gail.train(total_timesteps, callback=end_of_round)
+            for _ in range(self.config.n_disc_updates_per_round):
+                generated = imitation_types.dataclass_quick_asdict(self.replay.sample(self.demo_batch_size))
+                with networks.training(self.discriminator):
+                    steps.append(self.gail.train_disc(gen_samples=generated))
         except ValueError as exc:  # NaN logits: torch's Bernoulli in imitation's disc statistics refuses them
             if all(torch.isfinite(t).all() for t in self.discriminator.state_dict().values()):
                 raise
-            raise DivergenceError("GAIL discriminator loss", ppo.num_timesteps) from exc
+            raise DivergenceError("GAIL discriminator loss", rollout.num_timesteps) from exc
+        stats = {column: float(np.mean([step[key] for step in steps])) for key, column in DISC_STATS.items()}
+        if not math.isfinite(stats["loss_disc"]):
+            raise DivergenceError("GAIL discriminator loss", rollout.num_timesteps)
+        return stats

@@ -18,14 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 import torch.nn.functional as F
-from stable_baselines3.common.callbacks import BaseCallback
 from torch import nn
 
-from irlbench.algos.base import Method, MethodContext, OnRolloutEnd
+from irlbench.algos.base import Method, MethodContext, TrainingStats, UpdateSchedule
 from irlbench.config import PeriodicRewardConfig, require
 from irlbench.demos import Demonstrations
 from irlbench.errors import ConfigError, DivergenceError
 from irlbench.rewards import RewardModel
+from irlbench.rollouts import Rollout
 
 
 def temporal_loss(r_i: torch.Tensor, r_j: torch.Tensor, t_i: torch.Tensor, t_j: torch.Tensor,
@@ -107,24 +107,20 @@ class TexbIRL(Method):
         self.sampler = TemporalPairSampler(demos, config.delta)
         self.expert_states = torch.as_tensor(demos.states, dtype=torch.float32)
         self.expert_times = torch.as_tensor(demos.timesteps, dtype=torch.float32)
-        self._last_update_at = 0
+        self.schedule = UpdateSchedule(config.update_every)
 
     def reward_module(self) -> nn.Module:
         return self.model
 
-    def callbacks(self) -> list[BaseCallback]:
-        return [OnRolloutEnd(self._update_from_rollout)]
+    def on_rollout_end(self, rollout: Rollout) -> TrainingStats:
+        """The agent states are the just-collected rollout's (raw) states."""
+        if not self.schedule.due(rollout.num_timesteps):
+            return {}
+        self.schedule.mark(rollout.num_timesteps)
+        return self.update(rollout.states, rollout.num_timesteps)
 
-    def _update_from_rollout(self, ppo) -> None:
-        """The agent states are those of PPO's just-collected rollout."""
-        observations = ppo.rollout_buffer.observations
-        self.update(observations.reshape(-1, observations.shape[-1]), ppo.num_timesteps)
-
-    def update(self, agent_states: np.ndarray, num_timesteps: int) -> None:
-        """K Adam steps if F env steps have passed since the last update."""
-        if num_timesteps - self._last_update_at < self.config.update_every:
-            return
-        self._last_update_at = num_timesteps
+    def update(self, agent_states: np.ndarray, num_timesteps: int) -> TrainingStats:
+        """K Adam steps of L_temp + lambda L_cross against ``agent_states``; their mean losses."""
         cfg, agent = self.config, torch.as_tensor(agent_states, dtype=torch.float32)
         totals = np.zeros(3)
         self.model.train()
@@ -147,4 +143,4 @@ class TexbIRL(Method):
             totals += [l_temp.item(), l_cross.item(), loss.item()]
         self.model.eval()
         means = totals / cfg.updates_per_round
-        self.latest_losses = {"loss_temporal": means[0], "loss_separation": means[1], "loss_total": means[2]}
+        return {"loss_temporal": means[0], "loss_separation": means[1], "loss_total": means[2]}

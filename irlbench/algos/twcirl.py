@@ -26,14 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from stable_baselines3.common.callbacks import BaseCallback
 from torch import nn
 
-from irlbench.algos.base import Method, MethodContext
-from irlbench.algos.episodes import Episode, EpisodeCollector
+from irlbench.algos.base import EpisodeBatcher, Method, MethodContext, TrainingStats
 from irlbench.config import PeriodicRewardConfig, require
 from irlbench.errors import DivergenceError
 from irlbench.rewards import RewardModel
+from irlbench.rollouts import Episode, Rollout
 
 
 def time_weights(T: int, alpha: float) -> np.ndarray:
@@ -83,18 +82,20 @@ class TwCirl(Method):
         # s_0 .. s_{T-1} of each demo, like the agent's episodes; demos count as successes
         self.expert = [labelled(Episode(states, success=True), config.alpha) for states in demos.observations[:, :-1]]
         self.agent: deque[tuple[np.ndarray, np.ndarray]] = deque(maxlen=config.max_trajectories)
-        self.latest_losses = {"loss_mse": self.fit(num_timesteps=0), "twcirl_agent_trajectories": 0}
+        self.fit(num_timesteps=0)
+        self.episodes = EpisodeBatcher(config.update_every)
 
     def reward_module(self) -> nn.Module:
         return self.model
 
-    def callbacks(self) -> list[BaseCallback]:
-        return [EpisodeCollector(self.update, self.config.update_every)]
+    def on_rollout_end(self, rollout: Rollout) -> TrainingStats:
+        episodes = self.episodes.add(rollout)
+        return {} if episodes is None else self.update(episodes, rollout.num_timesteps)
 
-    def update(self, episodes: list[Episode], num_timesteps: int) -> None:
+    def update(self, episodes: list[Episode], num_timesteps: int) -> TrainingStats:
         self.agent.extend(labelled(episode, self.config.alpha) for episode in episodes)
-        self.latest_losses = {"loss_mse": self.fit(num_timesteps), "twcirl_agent_trajectories": len(self.agent),
-                              "twcirl_success_fraction": float(np.mean([e.success for e in episodes]))}
+        return {"loss_mse": self.fit(num_timesteps), "twcirl_agent_trajectories": len(self.agent),
+                "twcirl_success_fraction": float(np.mean([e.success for e in episodes]))}
 
     def fit(self, num_timesteps: int) -> float:
         """``updates_per_round`` Adam steps on the whole dataset; returns the mean loss."""

@@ -1,4 +1,7 @@
-"""Environment registry: the gymnasium ids, scripted experts and true state rewards.
+"""Environment registry: the gymnasium ids, horizons, option checks, scripted experts and true state rewards.
+
+The one source of truth for each env's gym id and horizon (the registration below sets the
+``TimeLimit`` from it).
 
 Keys of ``ENVS`` are the names of the Hydra ``env`` group (``conf/env/<name>.yaml``).
 Modules are imported lazily so that Pendulum runs never import MuJoCo.
@@ -32,6 +35,10 @@ class EnvInfo:
     horizon: int
     expert_class: str  # "module:Class" with a ``for_env(env)`` constructor
     state_reward_fn: str  # "module:function" mapping a torch batch [B, obs_dim] to [B]
+    options_check: str  # "module:function" raising a one-line ConfigError for bad ``env.kwargs``
+
+    def check_options(self, kwargs: dict) -> None:
+        _resolve(self.options_check)(kwargs)
 
     def make_expert(self, env: gym.Env) -> Expert:
         return _resolve(self.expert_class).for_env(env.unwrapped)
@@ -49,6 +56,7 @@ ENVS: dict[str, EnvInfo] = {
         horizon=200,
         expert_class="irlbench.envs.pendulum:PendulumExpert",
         state_reward_fn="irlbench.envs.pendulum:pendulum_state_reward",
+        options_check="irlbench.envs.pendulum:check_options",
     ),
     "tiago_reach": EnvInfo(
         name="tiago_reach",
@@ -57,6 +65,7 @@ ENVS: dict[str, EnvInfo] = {
         horizon=100,
         expert_class="irlbench.envs.tiago_reach:TiagoReachExpert",
         state_reward_fn="irlbench.envs.tiago_reach:tiago_state_reward",
+        options_check="irlbench.envs.tiago_reach:check_options",
     ),
 }
 

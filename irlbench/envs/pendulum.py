@@ -11,8 +11,6 @@ import numpy as np
 import torch
 from gymnasium.envs.classic_control.pendulum import PendulumEnv
 
-HORIZON = 200
-
 # Success: upright within UPRIGHT_ANGLE rad and slower than UPRIGHT_SPEED rad/s for the last
 # UPRIGHT_STEPS steps (1 s at dt = 0.05). The expert reaches it within ~4 s of a 10 s episode.
 UPRIGHT_ANGLE = 0.2

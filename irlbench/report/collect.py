@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from irlbench.config import RESULT_NEUTRAL_KEYS
 from irlbench.report.paths import readable
 
 REFERENCE_KEYS = ("expert_return_mean", "expert_success_rate", "random_return_mean", "random_success_rate")
@@ -19,15 +20,27 @@ SUMMARY_KEYS = ("method", "env", "seed", "experiment", "status", "error", "diver
                 "total_timesteps", "wall_time_s", "config_hash", "git_revision")
 JOB_COLUMNS = (*SUMMARY_KEYS, "algorithm", *REFERENCE_KEYS, "final_return", "final_return_std", "final_success_rate",
                "path")
-VARIANT_PREFIXES = ("method.", "demos.")  # settings an ablation varies
-NOT_A_VARIANT = ("demos.cache_dir",)  # where demos are cached changes no result
+IDENTITY_KEYS = ("method", "env", "seed", "experiment")  # what a job is, reported in their own columns
+SHORT_PREFIXES = ("method.", "demos.")  # shown without their group: texb[alpha=0.2]
+
+
+def _changes_results(key: str) -> bool:
+    return not any(key == neutral or key.startswith(neutral + ".") for neutral in RESULT_NEUTRAL_KEYS)
 
 
 def variant_label(method: str, overrides: list[str]) -> str:
-    """``method``, plus the method/demos settings given on the command line (``texb[alpha=0.2]``),
-    so that the variants of an ablation sweep are compared rather than pooled."""
-    settings = sorted(o.split("=", 1) for o in overrides if o.startswith(VARIANT_PREFIXES) and "=" in o)
-    settings = [(key.split(".", 1)[1], value) for key, value in settings if key not in NOT_A_VARIANT]
+    """``method``, plus every command-line setting that can change a result (``texb[alpha=0.2]``,
+    ``oracle[ppo.learning_rate=0.001]``), so that the variants of a sweep are compared, never pooled.
+    Overrides of a group option (``method=``, ``env=``, ``experiment=``) are the job's identity."""
+    settings = []
+    for override in overrides:
+        if "=" not in override:
+            continue
+        key, value = override.split("=", 1)
+        key = key.lstrip("+~")
+        if key not in IDENTITY_KEYS and _changes_results(key):
+            settings.append((key.split(".", 1)[1] if key.startswith(SHORT_PREFIXES) else key, value))
+    settings.sort()
     return method if not settings else f"{method}[{', '.join(f'{k}={v}' for k, v in settings)}]"
 
 

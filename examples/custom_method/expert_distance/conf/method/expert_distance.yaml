@@ -1,0 +1,6 @@
+# The plug-in's config group entry: found through hydra.searchpath=[pkg://expert_distance.conf]
+defaults:
+  - expert_distance_config
+  - _self_
+name: expert_distance
+scale: 0.5
