@@ -23,6 +23,25 @@ def _resolve(path: str):
 
 
 @dataclass(frozen=True)
+class Landscape:
+    """A 2-D slice of an env's observation space on which the report draws reward landscapes."""
+
+    x_label: str  # axis labels, matplotlib mathtext allowed
+    y_label: str
+    x_range: tuple[float, float]
+    y_range: tuple[float, float]
+    observations: Callable[[np.ndarray, np.ndarray], np.ndarray]  # x [m], y [m] -> float32 [m, obs_dim]
+    to_axes: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]  # [m, obs_dim] -> (x [m], y [m]), for markers
+    description: str  # one line for the report: what the slice shows
+    resolution: int = 101  # grid points per axis
+
+    def grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Meshgrids x, y [resolution, resolution] and their observations [resolution**2, obs_dim]."""
+        x, y = np.meshgrid(np.linspace(*self.x_range, self.resolution), np.linspace(*self.y_range, self.resolution))
+        return x, y, self.observations(x.ravel(), y.ravel())
+
+
+@dataclass(frozen=True)
 class EnvInfo:
     """What the benchmark knows about one task beyond its gymnasium id."""
 
@@ -32,6 +51,10 @@ class EnvInfo:
     horizon: int
     expert_class: str  # "module:Class" with a ``for_env(env)`` constructor
     state_reward_fn: str  # "module:function" mapping a torch batch [B, obs_dim] to [B]
+    # Reward recovery scores every job of the env on these states, so the set must depend on the env alone.
+    coverage_fn: str  # "module:function" (n, rng) -> float32 [m, obs_dim]; m = n unless the set is a fixed grid
+    coverage_description_ref: str  # "module:NAME" of a one-line description of that set, for the report
+    landscape_fn: str | None = None  # "module:function" () -> Landscape; None: the env has no landscape figure
 
     def make_expert(self, env: gym.Env) -> Expert:
         return _resolve(self.expert_class).for_env(env.unwrapped)
@@ -39,6 +62,16 @@ class EnvInfo:
     def state_reward(self, obs: torch.Tensor) -> torch.Tensor:
         """The env's reward as a function of the observation alone (for analysis, never PPO)."""
         return _resolve(self.state_reward_fn)(obs)
+
+    def coverage_states(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """The env's reward-recovery coverage states, float32 [m, obs_dim], drawn from ``rng`` alone."""
+        return _resolve(self.coverage_fn)(n, rng)
+
+    def coverage_description(self) -> str:
+        return _resolve(self.coverage_description_ref)
+
+    def landscape(self) -> Landscape | None:
+        return _resolve(self.landscape_fn)() if self.landscape_fn else None
 
 
 ENVS: dict[str, EnvInfo] = {
@@ -49,6 +82,9 @@ ENVS: dict[str, EnvInfo] = {
         horizon=200,
         expert_class="irlbench.envs.pendulum:PendulumExpert",
         state_reward_fn="irlbench.envs.pendulum:pendulum_state_reward",
+        coverage_fn="irlbench.envs.pendulum:pendulum_coverage_states",
+        coverage_description_ref="irlbench.envs.pendulum:PENDULUM_COVERAGE_DESCRIPTION",
+        landscape_fn="irlbench.envs.pendulum:pendulum_landscape",
     ),
     "tiago_reach": EnvInfo(
         name="tiago_reach",
@@ -57,6 +93,8 @@ ENVS: dict[str, EnvInfo] = {
         horizon=100,
         expert_class="irlbench.envs.tiago_reach:TiagoReachExpert",
         state_reward_fn="irlbench.envs.tiago_reach:tiago_state_reward",
+        coverage_fn="irlbench.envs.tiago_reach:tiago_coverage_states",
+        coverage_description_ref="irlbench.envs.tiago_reach:TIAGO_COVERAGE_DESCRIPTION",
     ),
 }
 

@@ -76,3 +76,45 @@ class PendulumExpert:
             energy = 0.5 * theta_dot**2 + 15.0 * (cos_theta - 1.0)
             torque = self.energy_gain * -energy * theta_dot if abs(theta_dot) > 1e-3 else 1.0
         return np.clip([torque], -2.0, 2.0).astype(np.float32)
+
+
+# -- analysis support: the report's reward landscape and reward-recovery coverage set ------------------
+THETA_DOT_MAX = 8.0  # rad/s: gymnasium's max_speed, the bound of the theta_dot observation
+LANDSCAPE_RESOLUTION = 101  # grid points per axis
+PENDULUM_COVERAGE_DESCRIPTION = (
+    f"the reward landscape's {LANDSCAPE_RESOLUTION} x {LANDSCAPE_RESOLUTION} grid, uniform over theta in [-pi, pi] "
+    f"x theta_dot in [-{THETA_DOT_MAX:g}, {THETA_DOT_MAX:g}] rad/s"
+)
+
+
+def pendulum_obs(theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
+    """Pendulum observations (cos theta, sin theta, theta_dot), float32 [B, 3]."""
+    return np.stack([np.cos(theta), np.sin(theta), theta_dot], axis=-1).astype(np.float32)
+
+
+def obs_to_theta(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse of ``pendulum_obs``: (theta = atan2(sin, cos), theta_dot)."""
+    return np.arctan2(obs[..., 1], obs[..., 0]), obs[..., 2]
+
+
+def pendulum_landscape():
+    """The whole state space: theta in [-pi, pi] x theta_dot in [-THETA_DOT_MAX, THETA_DOT_MAX]."""
+    from irlbench.envs import Landscape  # the registry imports this module lazily, never the other way round
+
+    return Landscape(
+        x_label=r"$\theta$ (rad)",
+        y_label=r"$\dot\theta$ (rad/s)",
+        x_range=(-np.pi, np.pi),
+        y_range=(-THETA_DOT_MAX, THETA_DOT_MAX),
+        observations=pendulum_obs,
+        to_axes=obs_to_theta,
+        description=f"a {LANDSCAPE_RESOLUTION} x {LANDSCAPE_RESOLUTION} grid of theta in [-pi, pi] x theta_dot in "
+        f"[-{THETA_DOT_MAX:g}, {THETA_DOT_MAX:g}] rad/s (the whole state space)",
+        resolution=LANDSCAPE_RESOLUTION,
+    )
+
+
+def pendulum_coverage_states(n: int, rng: np.random.Generator) -> np.ndarray:
+    """The landscape's grid (the state space is 2-D and bounded: a grid covers it evenly); ``n`` and
+    ``rng`` are unused."""
+    return pendulum_landscape().grid()[2]

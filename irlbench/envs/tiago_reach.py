@@ -366,3 +366,50 @@ class TiagoReachExpert:
         rot_error = matrix_to_rotvec(rotvec_to_matrix(obs[15:18]) @ rotvec_to_matrix(obs[3:6]).T)
         action = np.concatenate([pos_error / self.max_pos_step, rot_error / self.max_rot_step]) * self.gain
         return np.clip(action, -1.0, 1.0).astype(np.float32)
+
+
+# -- analysis support: the reward-recovery coverage set ------------------------------------------------
+# A box in observation space from the task's bounds (defaults of TiagoReachEnv), uniform per coordinate:
+# - target pos: the target box TARGET_POS_LOW..HIGH; target rotvec: +-target_rot_range per axis;
+# - ee pos: the target box widened by COVERAGE_EE_MARGIN on every side. The EE starts within 0.02 m of the
+#   box centre (reset seeds 0-49), inside the box; the margin leaves room for overshoot past a box face
+#   (2.5 control steps at max_pos_step);
+# - ee rotvec: +-target_rot_range per axis, every orientation between the start (rotvec within 0.05 rad of
+#   0, the nominal orientation) and any target;
+# - ee linear / angular velocity: +-max_pos_step / control_dt and +-max_rot_step / control_dt per axis,
+#   the fastest one action can ask for (0.5 m/s and 2.5 rad/s).
+COVERAGE_EE_MARGIN = 0.05  # m
+PHYSICS_TIMESTEP = 0.002  # s: the pal_tiago_dual scene's timestep (a test checks it against the model)
+
+
+def _env_default(name: str) -> float:
+    import inspect
+
+    return float(inspect.signature(TiagoReachEnv.__init__).parameters[name].default)
+
+
+def tiago_coverage_bounds() -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) [OBS_DIM] of the coverage box described above."""
+    rot, control_dt = _env_default("target_rot_range"), PHYSICS_TIMESTEP * _env_default("n_substeps")
+    lin_vel, ang_vel = _env_default("max_pos_step") / control_dt, _env_default("max_rot_step") / control_dt
+    high = np.concatenate([TARGET_POS_HIGH + COVERAGE_EE_MARGIN, np.full(3, rot), np.full(3, lin_vel),
+                           np.full(3, ang_vel), TARGET_POS_HIGH, np.full(3, rot)])
+    low = np.concatenate([TARGET_POS_LOW - COVERAGE_EE_MARGIN, -high[3:12], TARGET_POS_LOW, np.full(3, -rot)])
+    return low, high
+
+
+def tiago_coverage_states(n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` observations uniform in ``tiago_coverage_bounds()``, float32 [n, OBS_DIM]."""
+    low, high = tiago_coverage_bounds()
+    return rng.uniform(low, high, (n, OBS_DIM)).astype(np.float32)
+
+
+def _coverage_description() -> str:
+    high = tiago_coverage_bounds()[1]
+    return (f"uniform in a box from the task bounds: target position in the target box, ee position in that box "
+            f"widened by {COVERAGE_EE_MARGIN:g} m, target and ee rotation vectors in +-{high[3]:.3f} rad per axis "
+            f"(target_rot_range), ee linear / angular velocity in +-{high[6]:g} m/s / +-{high[9]:g} rad/s per axis "
+            "(the largest step one action asks for)")
+
+
+TIAGO_COVERAGE_DESCRIPTION = _coverage_description()
