@@ -21,8 +21,8 @@ from irlbench.report import ReportError, build_report
 from irlbench.report.build import markdown_table
 from irlbench.report.hydra_callback import BuildReport
 from irlbench.report.plots import mean_std_over_seeds
-from irlbench.report.recovery import epic_distance, pearson, spearman, uniform_states
-from irlbench.report.stats import iqm, normalized_score
+from irlbench.report.recovery import coverage_states, epic_distance, pearson, recovery_summary, spearman
+from irlbench.report.stats import final_performance, iqm, normalized_score
 
 REPS = 200  # bootstrap replications: enough to exercise the CIs, fast
 
@@ -42,14 +42,13 @@ def test_correlations():
     assert pearson(x, x**3) < 1.0
 
 
-def test_coverage_states():
-    rng = np.random.default_rng(0)
-    pendulum = uniform_states("pendulum", np.zeros((1, 3)), rng)
-    assert pendulum.shape == (101 * 101, 3)
+def test_pendulum_coverage_states_are_the_landscape_grid():
+    from irlbench.envs import ENVS
+
+    pendulum = coverage_states("pendulum")
+    assert pendulum.shape == (101 * 101, 3) and pendulum.dtype == np.float32
     assert np.allclose(np.hypot(pendulum[:, 0], pendulum[:, 1]), 1.0) and np.abs(pendulum[:, 2]).max() == 8.0
-    visited = np.array([[0.0, -1.0], [2.0, 1.0]])  # unbounded observation box: the visited states' box
-    other = uniform_states("tiago_reach", visited, rng, n=1000)
-    assert (other >= visited.min(axis=0)).all() and (other <= visited.max(axis=0)).all()
+    assert np.array_equal(pendulum, ENVS["pendulum"].landscape().grid()[2])
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
@@ -73,6 +72,22 @@ def test_curves_interpolate_seeds_onto_common_timesteps_without_extrapolating():
     assert summary.loc[50, "mean"] == pytest.approx(5.0)  # seed a interpolated to 5 at t=50
     assert summary.loc[100, "mean"] == pytest.approx((10.0 + 10.0) / 2)
     assert summary.loc[200, "n"] == 1 and summary.loc[200, "mean"] == pytest.approx(20.0)
+
+
+def test_every_std_over_seeds_is_the_sample_std():
+    """Curve bands, final-performance and recovery tables: ddof = 1; NaN (no band) for a single seed."""
+    curves = pd.DataFrame({"method": "m", "path": ["a", "b", "c", "a"], "timesteps": [0, 0, 0, 10],
+                           "eval_return_mean": [1.0, 2.0, 6.0, 3.0]})
+    summary = mean_std_over_seeds(curves).set_index("timesteps")
+    assert summary.loc[0, "std"] == pytest.approx(2.6458, abs=1e-4)  # ddof = 0 would give 2.160
+    assert summary.loc[10, "n"] == 1 and math.isnan(summary.loc[10, "std"])
+    jobs = pd.DataFrame({"env": "e", "method": "m", "seed": [0, 1, 2], "final_return": [1.0, 2.0, 6.0],
+                         "random_return_mean": 0.0, "expert_return_mean": 10.0, "final_success_rate": np.nan,
+                         "wall_time_s": 1.0})
+    assert final_performance(jobs)["return_std"].iloc[0] == pytest.approx(2.6458, abs=1e-4)
+    per_job = pd.DataFrame({"env": "e", "method": "m", "seed": [0, 1, 2], "state_set": "uniform", "n_states": 5,
+                            "pearson": [1.0, 2.0, 6.0], "spearman": 0.0, "epic": 0.0})
+    assert recovery_summary(per_job)["pearson_std"].iloc[0] == pytest.approx(2.6458, abs=1e-4)
 
 
 def test_markdown_table_escapes_cells():

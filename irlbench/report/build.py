@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from irlbench.envs import ENVS
 from irlbench.report import plots, recovery, stats
 from irlbench.report.collect import load_curves, load_jobs, ok_jobs
 from irlbench.report.paths import readable
@@ -38,7 +39,7 @@ class Tables:
     probability_of_improvement: pd.DataFrame
     recovery_per_job: pd.DataFrame
     reward_recovery: pd.DataFrame
-    landscape_jobs: pd.DataFrame
+    landscape_jobs: pd.DataFrame  # per env with a landscape, the job per method its figure shows
     target: str  # the method whose probability of improvement over the others is reported
 
     @property
@@ -96,7 +97,7 @@ def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
 def _improvement_summary(poi: pd.DataFrame) -> list[str]:
     lines = []
     for row in poi.itertuples():
-        verdict = ("no verdict (fewer than {} runs)".format(MIN_RUNS) if min(row.n_runs, row.n_runs_over) < MIN_RUNS
+        verdict = (f"no verdict (fewer than {MIN_RUNS} runs)" if min(row.n_runs, row.n_runs_over) < MIN_RUNS
                    else "likely better" if row.ci_low > 0.5 else "likely worse" if row.ci_high < 0.5
                    else "inconclusive (CI contains 0.5)")
         reference = ", the reference" if row.over_is_reference else ""
@@ -209,13 +210,37 @@ def _recovery_view(summary: pd.DataFrame) -> pd.DataFrame:
     return view
 
 
+def _landscape_section(tables: Tables, figures: dict) -> str:
+    """Per env of the ok jobs: its landscape figure, or why there is none."""
+    parts = []
+    for env in sorted(ok_jobs(tables.jobs)["env"].unique()):
+        landscape = ENVS[env].landscape()
+        if landscape is None:
+            parts.append(f"### {env}\n\n_(no landscape: the env defines no 2-D slice to draw)_")
+            continue
+        jobs = tables.landscape_jobs[tables.landscape_jobs["env"] == env]
+        shown = ", ".join(f"{r.method}: seed {r.seed}" for r in jobs.itertuples()) or "none"
+        figure = figures["landscapes"].get(env)
+        parts.append(f"### {env}\n\nLearned reward on {landscape.description}; one job per method, its lowest "
+                     f"seed: {shown}.\n\n" + (f"![reward landscapes {env}]({figure})" if figure
+                                               else "_(no job with reward.pt)_"))
+    return "\n\n".join(parts) or "_(no finished job)_"
+
+
+def _coverage_lines(per_job: pd.DataFrame) -> str:
+    """Per env: the size and, in the env's own words, the definition of its uniform state set."""
+    uniform = per_job[per_job["state_set"] == "uniform"]
+    return "\n".join(f"- {env} ({int(rows['n_states'].iloc[0])} states): {ENVS[env].coverage_description()}"
+                     for env, rows in uniform.groupby("env", sort=True)) or "- _(no job with reward.pt)_"
+
+
 def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command: str, figures: dict) -> str:
-    landscape_note = ", ".join(f"{r.method}: seed {r.seed}" for r in tables.landscape_jobs.itertuples())
     jobs_view = tables.jobs[JOB_TABLE_COLUMNS]
     sections = [
         f"# {title}",
         f"Regenerate with:\n\n```\n{command}\n```\n\nInput folders:\n\n"
-        + "\n".join(f"- `{readable(d)}`" for d in sweep_dirs),
+        + "\n".join(f"- `{readable(d)}`" for d in sweep_dirs)
+        + f"\n\nEvery ± and band below is mean ± std; {stats.STD_NOTE} (none for a single seed).",
         "## Summary (generated from the numbers below)\n\n" + "\n".join(f"- {line}" for line in summary_lines(tables)),
         "## 1. Jobs\n\nEvery folder holding a `summary.json` below the input folders (`jobs.csv` has all fields). "
         "Only jobs with status ok enter the statistics below.\n\n" + markdown_table(jobs_view)
@@ -224,19 +249,18 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         "(each seed interpolated onto the union of evaluation steps, never extrapolated); oracle dashed black; "
         "horizontal lines: mean expert and random-policy returns of the jobs' reference levels.\n\n"
         + ("\n\n".join(f"![learning curves {env}]({path})" for env, path in figures["curves"].items()) or "_(no curves)_"),
-        f"## 3. Reward landscapes (Pendulum)\n\nLearned reward on a {recovery.PENDULUM_GRID} x {recovery.PENDULUM_GRID} grid of theta in [-pi, pi] x theta_dot "
-        "in [-8, 8], each panel min-max normalized to [0, 1]; white crosses: that job's expert demonstration states "
-        f"(the true-reward panel: the lowest-seed job's). One job per method, its lowest seed: {landscape_note or 'none'}."
-        "\n\n" + (f"![reward landscapes]({figures['landscapes']})" if figures.get("landscapes") else "_(no Pendulum job with reward.pt)_"),
+        "## 3. Reward landscapes\n\nFor each env that defines a 2-D slice of its states: the true reward, then the "
+        "learned reward of one job per method, each panel min-max normalized to [0, 1]; white crosses: that job's "
+        "expert demonstration states (the true-reward panel: the lowest-seed job's).\n\n"
+        + _landscape_section(tables, figures),
         "## 4. Reward recovery\n\nPearson and Spearman correlation of the learned and true state reward, and EPIC "
-        "distance, on three state sets: `uniform` (Pendulum: the landscapes' uniform grid of theta in [-pi, pi] x "
-        f"theta_dot in [-8, 8], {recovery.PENDULUM_GRID ** 2} states; other envs: {recovery.N_COVERAGE} states "
-        "uniform in the bounding box of the job's "
-        "expert and agent states), `expert` (demos.npz), `agent` (the final evaluation's eval_rollouts.npz). For "
-        "state-only rewards EPIC's canonicalization reduces to subtracting the mean under the coverage distribution, "
-        "so EPIC distance = sqrt((1 - Pearson) / 2) over the state set taken as coverage distribution (0: same "
-        "reward up to a positive affine map, 1: sign flip). Mean ± std over seeds; `reward_recovery.csv` has every "
-        "job.\n\n" + markdown_table(_recovery_view(tables.reward_recovery)),
+        "distance, on three state sets: `uniform` (defined by the env, the same states for every job of that env, "
+        "so methods are compared on like terms), `expert` (demos.npz), `agent` (the final evaluation's "
+        "eval_rollouts.npz). The `uniform` set per env:\n\n" + _coverage_lines(tables.recovery_per_job)
+        + "\n\nFor state-only rewards EPIC's canonicalization reduces to subtracting the mean under the coverage "
+        "distribution, so EPIC distance = sqrt((1 - Pearson) / 2) over the state set taken as coverage distribution "
+        "(0: same reward up to a positive affine map, 1: sign flip). Mean ± std over seeds; `reward_recovery.csv` "
+        "has every job.\n\n" + markdown_table(_recovery_view(tables.reward_recovery)),
         "## 5. Final performance\n\nFinal evaluation on the true reward. Normalized score = (return - random) / "
         "(expert - random) with each job's own reference levels; IQM = 25% trimmed mean over seeds.\n\n"
         + markdown_table(_performance_view(tables.final_performance))
@@ -266,7 +290,7 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     tables.reward_recovery.to_csv(staging / "reward_recovery_summary.csv", index=False)
     tables.aggregate.to_csv(staging / "aggregate.csv", index=False)
     tables.probability_of_improvement.to_csv(staging / "probability_of_improvement.csv", index=False)
-    figures = {"curves": {}, "reps": reps}
+    figures = {"curves": {}, "landscapes": {}, "reps": reps}
     ok = ok_jobs(tables.jobs)
     curves = load_curves(ok)
     for env, env_curves in curves.groupby("env", sort=True):
@@ -274,9 +298,9 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
         plots.plot_learning_curves(env_curves, env_jobs["expert_return_mean"].mean(),
                                    env_jobs["random_return_mean"].mean(), env, figure_dir / f"learning_curves_{env}")
         figures["curves"][env] = f"figures/learning_curves_{env}.png"
-    if len(tables.landscape_jobs):
-        plots.plot_reward_landscapes(tables.landscape_jobs, figure_dir / "reward_landscapes_pendulum")
-        figures["landscapes"] = "figures/reward_landscapes_pendulum.png"
+    for env, panels in tables.landscape_jobs.groupby("env", sort=True):
+        plots.plot_reward_landscapes(env, panels, figure_dir / f"reward_landscapes_{env}")
+        figures["landscapes"][env] = f"figures/reward_landscapes_{env}.png"
     (staging / "report.md").write_text(render_markdown(tables, title, sweep_dirs, command, figures))
 
 

@@ -1,4 +1,4 @@
-"""Figures, PNG + PDF at paper size: learning curves and Pendulum reward landscapes.
+"""Figures, PNG + PDF at paper size: learning curves and reward landscapes (for envs that define one).
 
 Figures are ``matplotlib.figure.Figure`` objects rendered by the Agg (PNG) and PDF canvases,
 never pyplot: no GUI backend, no global figure state inside a Hydra process.
@@ -17,9 +17,9 @@ import torch
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter
 
-from irlbench.report.recovery import (PENDULUM_THETA_DOT_MAX, evaluate_reward, obs_to_theta, pendulum_grid,
-                                      true_reward)
-from irlbench.report.stats import REFERENCE_METHOD
+from irlbench.envs import ENVS, Landscape
+from irlbench.report.recovery import evaluate_reward, true_reward
+from irlbench.report.stats import REFERENCE_METHOD, sample_std
 
 MAX_EXPERT_MARKERS = 2000  # enough to show where the expert goes without hiding the landscape
 COLORMAP = "viridis"
@@ -47,8 +47,9 @@ def method_colors(methods: list[str]) -> dict[str, tuple]:
 
 
 def mean_std_over_seeds(curves: pd.DataFrame, value: str = "eval_return_mean") -> pd.DataFrame:
-    """Per method: mean, std and n over seeds on the union of evaluation timesteps. Each seed is
-    interpolated only inside its own range (never extrapolated), so n can vary along the curve."""
+    """Per method: mean, std (``stats.sample_std``: ddof = 1, NaN where n = 1) and n over seeds on the union
+    of evaluation timesteps. Each seed is interpolated only inside its own range (never extrapolated), so n
+    can vary along the curve."""
     rows = []
     for method, per_method in curves.groupby("method", sort=True):
         grid = np.unique(per_method["timesteps"].to_numpy())
@@ -60,13 +61,14 @@ def mean_std_over_seeds(curves: pd.DataFrame, value: str = "eval_return_mean") -
         values = np.array(values)
         n = np.sum(~np.isnan(values), axis=0)
         rows.append(pd.DataFrame({"method": method, "timesteps": grid, "mean": np.nanmean(values, axis=0),
-                                  "std": np.nanstd(values, axis=0), "n": n}))
+                                  "std": sample_std(values, axis=0), "n": n}))
     return pd.concat(rows, ignore_index=True)
 
 
 def plot_learning_curves(curves: pd.DataFrame, expert_level: float, random_level: float, env: str,
                          stem: Path) -> list[Path]:
-    """True return vs timesteps (mean +- std over seeds), oracle dashed black, expert/random levels."""
+    """True return vs timesteps (mean +- std over seeds; no band where one seed), oracle dashed black,
+    expert/random levels."""
     summary = mean_std_over_seeds(curves)
     colors = method_colors(list(summary["method"].unique()))
     with paper_style():
@@ -97,44 +99,51 @@ def min_max(z: np.ndarray) -> np.ndarray:
     return (z - z.min()) / span if span > 0 else np.zeros_like(z)
 
 
+def landscape_envs(ok: pd.DataFrame) -> list[str]:
+    """The envs of these jobs whose registry entry defines a landscape, sorted."""
+    return [env for env in sorted(ok["env"].unique()) if ENVS[env].landscape() is not None]
+
+
 def landscape_jobs(ok: pd.DataFrame) -> pd.DataFrame:
-    """Per Pendulum method, its lowest-seed job with a reward.pt (the one a landscape panel shows)."""
+    """Per env with a landscape and per method, its lowest-seed job with a reward.pt (what a panel shows)."""
     has_reward = np.array([(Path(p) / "reward.pt").is_file() for p in ok["path"]], dtype=bool)
-    pendulum = ok[(ok["env"] == "pendulum").to_numpy(dtype=bool) & has_reward]
-    return pendulum.sort_values(["method", "seed"]).groupby("method", sort=True).head(1).reset_index(drop=True)
+    drawn = ok[ok["env"].isin(landscape_envs(ok)).to_numpy(dtype=bool) & has_reward]
+    return drawn.sort_values(["env", "method", "seed"]).groupby(["env", "method"], sort=True).head(1) \
+        .reset_index(drop=True)
 
 
-def _expert_theta(job_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+def _expert_axes(job_dir: Path, landscape: Landscape) -> tuple[np.ndarray, np.ndarray]:
     with np.load(job_dir / "demos.npz") as demos:
         obs = demos["observations"].reshape(-1, demos["observations"].shape[-1])
     obs = obs[:: max(1, len(obs) // MAX_EXPERT_MARKERS)]
-    return obs_to_theta(obs)
+    return landscape.to_axes(obs)
 
 
-def plot_reward_landscapes(panels: pd.DataFrame, stem: Path) -> list[Path]:
-    """True reward, then one panel per row of ``panels`` (from ``landscape_jobs``); each panel
-    min-max normalized, expert states of that panel's job as white crosses (the true-reward panel
-    shows the expert states of the lowest-seed job)."""
-    theta, _, obs = pendulum_grid()
-    fields = [("true reward", true_reward("pendulum", obs), Path(panels.sort_values("seed")["path"].iloc[0]))]
+def plot_reward_landscapes(env: str, panels: pd.DataFrame, stem: Path) -> list[Path]:
+    """True reward, then one panel per row of ``panels`` (jobs of ``env``, from ``landscape_jobs``) on the
+    env's landscape; each panel min-max normalized, expert states of that panel's job as white crosses (the
+    true-reward panel shows the expert states of the lowest-seed job)."""
+    landscape = ENVS[env].landscape()
+    x, _, obs = landscape.grid()
+    fields = [("true reward", true_reward(env, obs), Path(panels.sort_values("seed")["path"].iloc[0]))]
     for job in panels.itertuples():
         fields.append((f"{job.method} (seed {job.seed})",
                        evaluate_reward(torch.jit.load(str(Path(job.path) / "reward.pt")), obs), Path(job.path)))
     with paper_style():
         fig = Figure(figsize=(2.4 * len(fields) + 0.6, 2.6))
         axes = fig.subplots(1, len(fields), sharey=True, squeeze=False)[0]
-        _draw_landscapes(fig, axes, fields, theta.shape)
+        _draw_landscapes(fig, axes, fields, landscape, x.shape)
         return save_figure(fig, stem)
 
 
-def _draw_landscapes(fig: Figure, axes, fields: list, shape: tuple) -> None:
-    extent = (-np.pi, np.pi, -PENDULUM_THETA_DOT_MAX, PENDULUM_THETA_DOT_MAX)
+def _draw_landscapes(fig: Figure, axes, fields: list, landscape: Landscape, shape: tuple) -> None:
+    extent = (*landscape.x_range, *landscape.y_range)
     for ax, (title, reward, job_dir) in zip(axes, fields):
         image = ax.imshow(min_max(reward.reshape(shape)), origin="lower", extent=extent, aspect="auto",
                           cmap=COLORMAP, vmin=0.0, vmax=1.0)
-        expert_theta, expert_theta_dot = _expert_theta(job_dir)
-        ax.scatter(expert_theta, expert_theta_dot, marker="x", s=6, lw=0.5, color="white")
-        ax.set(title=title, xlabel=r"$\theta$ (rad)", xlim=extent[:2], ylim=extent[2:])
+        expert_x, expert_y = _expert_axes(job_dir, landscape)
+        ax.scatter(expert_x, expert_y, marker="x", s=6, lw=0.5, color="white")
+        ax.set(title=title, xlabel=landscape.x_label, xlim=extent[:2], ylim=extent[2:])
         ax.grid(False)
-    axes[0].set_ylabel(r"$\dot\theta$ (rad/s)")
+    axes[0].set_ylabel(landscape.y_label)
     fig.colorbar(image, ax=list(axes), label="normalized reward", fraction=0.03, pad=0.02)

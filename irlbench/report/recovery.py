@@ -4,7 +4,9 @@ For state-only rewards, EPIC's canonicalization (Gleave et al. 2021) reduces to 
 reward's mean under the coverage distribution, and EPIC distance to the Pearson distance
 sqrt((1 - rho) / 2) of the two rewards over coverage samples: 0 for positive affine transforms,
 1 for a sign flip. Each state set (uniform, expert-visited, agent-visited) serves in turn as the
-coverage distribution; the uniform one is EPIC's usual choice.
+coverage distribution; the uniform one is EPIC's usual choice. It is defined by the env
+(``EnvInfo.coverage_states``) and drawn with a fixed seed, so every job of an env is scored on the
+same states and methods are ranked on like terms.
 """
 
 from __future__ import annotations
@@ -18,11 +20,10 @@ import torch
 from scipy import stats
 
 from irlbench.envs import ENVS
+from irlbench.report.stats import sample_std
 
 N_COVERAGE = 10_000
 COVERAGE_SEED = 0
-PENDULUM_THETA_DOT_MAX = 8.0
-PENDULUM_GRID = 101  # per axis: the same grid as the landscapes
 STATE_SETS = ("uniform", "expert", "agent")
 
 
@@ -46,32 +47,9 @@ def epic_distance(learned: np.ndarray, true: np.ndarray) -> float:
     return math.sqrt(max(0.0, 1.0 - rho) / 2.0) if not math.isnan(rho) else math.nan
 
 
-def pendulum_obs(theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
-    """Pendulum observations (cos theta, sin theta, theta_dot), float32 [B, 3]."""
-    return np.stack([np.cos(theta), np.sin(theta), theta_dot], axis=-1).astype(np.float32)
-
-
-def obs_to_theta(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Inverse of ``pendulum_obs``: (theta = atan2(sin, cos), theta_dot)."""
-    return np.arctan2(obs[..., 1], obs[..., 0]), obs[..., 2]
-
-
-def pendulum_grid(n: int = PENDULUM_GRID) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """theta in [-pi, pi] x theta_dot in [-8, 8]: meshgrids [n, n] and observations [n*n, 3]."""
-    theta, theta_dot = np.meshgrid(np.linspace(-np.pi, np.pi, n),
-                                   np.linspace(-PENDULUM_THETA_DOT_MAX, PENDULUM_THETA_DOT_MAX, n))
-    return theta, theta_dot, pendulum_obs(theta.ravel(), theta_dot.ravel())
-
-
-def uniform_states(env: str, reference_states: np.ndarray, rng: np.random.Generator,
-                   n: int = N_COVERAGE) -> np.ndarray:
-    """The coverage states: Pendulum, the uniform (theta, theta_dot) grid over [-pi, pi] x [-8, 8];
-    any other env (unbounded observation box), n samples uniform in the bounding box of
-    ``reference_states``."""
-    if env == "pendulum":
-        return pendulum_grid()[2]
-    low, high = reference_states.min(axis=0), reference_states.max(axis=0)
-    return rng.uniform(low, high, (n, reference_states.shape[1])).astype(np.float32)
+def coverage_states(env: str) -> np.ndarray:
+    """The env's uniform state set, float32 [m, obs_dim]: the same for every job of ``env``."""
+    return ENVS[env].coverage_states(N_COVERAGE, np.random.default_rng(COVERAGE_SEED))
 
 
 def evaluate_reward(fn, states: np.ndarray) -> np.ndarray:
@@ -99,10 +77,7 @@ def job_states(job_dir: Path) -> dict[str, np.ndarray]:
 def job_recovery(job_dir: Path, env: str) -> list[dict]:
     """One row per state set (uniform, expert, agent) for one job with a ``reward.pt``."""
     reward = torch.jit.load(str(job_dir / "reward.pt"))
-    states = job_states(job_dir)
-    # A fixed seed: on Pendulum every job is scored on the very same coverage sample.
-    rng = np.random.default_rng(COVERAGE_SEED)
-    states["uniform"] = uniform_states(env, np.concatenate([states["expert"], states["agent"]]), rng)
+    states = {"uniform": coverage_states(env), **job_states(job_dir)}
     return [{"state_set": name, "n_states": len(states[name]),
              **recovery_metrics(evaluate_reward(reward, states[name]), true_reward(env, states[name]))}
             for name in STATE_SETS]
@@ -120,10 +95,11 @@ def recovery_table(jobs: pd.DataFrame) -> pd.DataFrame:
 
 
 def recovery_summary(per_job: pd.DataFrame) -> pd.DataFrame:
-    """Mean and std over seeds per env, method and state set, with n."""
+    """Mean and std over seeds per env, method and state set, with n. std: sample standard deviation over
+    seeds, ddof = 1 (``stats.sample_std``; NaN for a single seed)."""
     grouped = per_job.groupby(["env", "method", "state_set"], sort=True)
-    summary = grouped[["pearson", "spearman", "epic"]].agg(["mean", "std"])
-    summary.columns = [f"{metric}_{stat}" for metric, stat in summary.columns]
+    summary = grouped[["pearson", "spearman", "epic"]].agg(["mean", sample_std])
+    summary.columns = [f"{metric}_{stat.removeprefix('sample_')}" for metric, stat in summary.columns]
     summary.insert(0, "n", grouped.size())
     summary = summary.reset_index()
     summary["state_set"] = pd.Categorical(summary["state_set"], STATE_SETS, ordered=True)

@@ -16,6 +16,18 @@ TARGET_METHOD = "texb"
 BOOTSTRAP_REPS = 2000
 BOOTSTRAP_SEED = 0
 ALL_ENVS = "all"
+STD_DDOF = 1  # every std over seeds in tables and figures is the sample standard deviation
+STD_NOTE = f"std: sample standard deviation over seeds, ddof = {STD_DDOF}"
+
+
+def sample_std(values, axis=None):
+    """Standard deviation with ddof = STD_DDOF, NaN values ignored; NaN where fewer than 2 values remain."""
+    values = np.asarray(values, np.float64)
+    count = np.sum(~np.isnan(values), axis=axis, keepdims=True)
+    mean = np.nansum(values, axis=axis, keepdims=True) / np.maximum(count, 1)
+    squares = np.nansum((values - mean) ** 2, axis=axis, keepdims=True)
+    std = np.where(count > STD_DDOF, np.sqrt(squares / np.maximum(count - STD_DDOF, 1)), np.nan)
+    return float(std.item()) if axis is None else np.squeeze(std, axis=axis)
 
 
 def iqm(scores) -> float:
@@ -38,11 +50,11 @@ def with_normalized_scores(ok: pd.DataFrame) -> pd.DataFrame:
 
 def final_performance(ok: pd.DataFrame) -> pd.DataFrame:
     """Per env and method: n, final true return (mean, std, IQM over seeds), normalized score
-    (mean, IQM), success rate (NaN where the env has none), wall time."""
+    (mean, IQM), success rate (NaN where the env has none), wall time. std: see ``sample_std``."""
     scored = with_normalized_scores(ok)
     grouped = scored.groupby(["env", "method"], sort=True)
     table = grouped.agg(n=("seed", "size"), return_mean=("final_return", "mean"),
-                        return_std=("final_return", "std"), return_iqm=("final_return", iqm),
+                        return_std=("final_return", sample_std), return_iqm=("final_return", iqm),
                         normalized_score_mean=("normalized_score", "mean"),
                         normalized_score_iqm=("normalized_score", lambda s: iqm(s.dropna())),
                         success_rate_mean=("final_success_rate", "mean"),

@@ -1,0 +1,137 @@
+"""The report is generic over envs: each env supplies its coverage states and, optionally, a landscape."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+from torch import nn
+
+from irlbench.envs import ENVS, EnvInfo, Landscape
+from irlbench.report import build_report
+from irlbench.report.recovery import N_COVERAGE, coverage_states, job_recovery
+from irlbench.rewards import export_torchscript
+
+REPS = 50  # bootstrap replications: the CIs are not under test here
+
+
+class LinearReward(nn.Module):
+    """A learned reward that depends on every coordinate: w . obs."""
+
+    def __init__(self, weights: np.ndarray):
+        super().__init__()
+        self.register_buffer("weights", torch.as_tensor(weights, dtype=torch.float32))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return obs @ self.weights
+
+
+def make_job(job_dir: Path, env: str, method: str, seed: int, expert: np.ndarray, agent: np.ndarray,
+             final_return: float = -1.0) -> Path:
+    """A finished job folder as a run leaves it: summary.json, metrics.csv, demos, eval rollouts, reward.pt."""
+    job_dir.mkdir(parents=True)
+    summary = {"method": method, "env": env, "seed": seed, "experiment": "test", "status": "ok", "error": None,
+               "diverged_at_timestep": None, "timesteps_done": 100, "total_timesteps": 100, "wall_time_s": 1.0,
+               "reference": {"expert_return_mean": 0.0, "random_return_mean": -10.0},
+               "final": {"eval_return_mean": final_return, "eval_return_std": 0.0}}
+    (job_dir / "summary.json").write_text(json.dumps(summary))
+    pd.DataFrame({"timesteps": [0, 100], "eval_return_mean": [-10.0, final_return]}).to_csv(job_dir / "metrics.csv",
+                                                                                          index=False)
+    np.savez(job_dir / "demos.npz", observations=expert.astype(np.float32)[None])
+    np.savez(job_dir / "eval_rollouts.npz", observations=agent.astype(np.float32)[None])
+    obs_dim = expert.shape[-1]
+    export_torchscript(LinearReward(np.linspace(-1.0, 1.0, obs_dim) + seed), obs_dim, job_dir / "reward.pt")
+    return job_dir
+
+
+# -- the coverage set is the env's, the same for every job --------------------------------------------
+def test_every_job_of_an_env_is_scored_on_the_same_coverage_states(tmp_path):
+    rng = np.random.default_rng(1)
+    near = rng.uniform(0.0, 0.1, (50, 18))  # two jobs that visited very different states
+    far = rng.uniform(-2.0, 2.0, (50, 18))
+    rows = [job_recovery(make_job(tmp_path / name, "tiago_reach", "m", 0, states, states), "tiago_reach")
+            for name, states in (("near", near), ("far", far))]
+    uniform = [next(r for r in job if r["state_set"] == "uniform") for job in rows]
+    expert = [next(r for r in job if r["state_set"] == "expert") for job in rows]
+    assert uniform[0] == uniform[1] and uniform[0]["n_states"] == N_COVERAGE
+    assert expert[0]["pearson"] != pytest.approx(expert[1]["pearson"])  # the visited states do differ
+
+
+def test_tiago_coverage_box_comes_from_the_task_bounds():
+    from irlbench.envs import tiago_reach as tiago
+
+    states = coverage_states("tiago_reach")
+    assert states.shape == (N_COVERAGE, tiago.OBS_DIM) and states.dtype == np.float32
+    assert np.array_equal(states, coverage_states("tiago_reach"))  # a fixed seed
+    low, high = tiago.tiago_coverage_bounds()
+    assert (states >= low.astype(np.float32)).all() and (states <= high.astype(np.float32)).all()
+    assert np.allclose(low[12:15], tiago.TARGET_POS_LOW) and np.allclose(high[12:15], tiago.TARGET_POS_HIGH)
+    assert np.allclose(high[15:18], np.pi / 6) and np.allclose(high[3:6], np.pi / 6)
+    box_centre = (tiago.TARGET_POS_LOW + tiago.TARGET_POS_HIGH) / 2
+    assert (low[0:3] < tiago.TARGET_POS_LOW).all() and (high[0:3] > tiago.TARGET_POS_HIGH).all()
+    assert (low[0:3] < box_centre).all() and (box_centre < high[0:3]).all()
+
+
+def test_tiago_coverage_velocity_bounds_use_the_model_timestep():
+    import gymnasium as gym
+
+    from irlbench.envs import tiago_reach as tiago
+
+    try:
+        env = gym.make(ENVS["tiago_reach"].gym_id).unwrapped
+    except tiago.TiagoModelUnavailableError:
+        pytest.skip("no TIAGo model")
+    assert env.model.opt.timestep == pytest.approx(tiago.PHYSICS_TIMESTEP)
+    obs, _ = env.reset(seed=0)  # the EE starts inside the coverage box
+    low, high = tiago.tiago_coverage_bounds()
+    assert (obs >= low).all() and (obs <= high).all()
+    assert tiago.tiago_coverage_bounds()[1][6] == pytest.approx(env.max_pos_step / env.control_dt)
+    env.close()
+
+
+# -- a report for an env the report code has never heard of -----------------------------------------
+TOY_COVERAGE_DESCRIPTION = "uniform in the toy square [-1, 1]^2"
+
+
+def toy_state_reward(obs: torch.Tensor) -> torch.Tensor:
+    return -(obs**2).sum(dim=-1)
+
+
+def toy_coverage(n: int, rng: np.random.Generator) -> np.ndarray:
+    return rng.uniform(-1.0, 1.0, (n, 2)).astype(np.float32)
+
+
+def toy_landscape() -> Landscape:
+    return Landscape(x_label="a", y_label="b", x_range=(-1.0, 1.0), y_range=(-1.0, 1.0),
+                     observations=lambda x, y: np.stack([x, y], axis=-1).astype(np.float32),
+                     to_axes=lambda obs: (obs[:, 0], obs[:, 1]), description="the toy square", resolution=11)
+
+
+def toy_env(name: str, landscape: bool) -> EnvInfo:
+    return EnvInfo(name=name, gym_id=f"irlbench-test/{name}-v0", entry_point="unused:unused", horizon=10,
+                   expert_class="unused:unused", state_reward_fn=f"{__name__}:toy_state_reward",
+                   coverage_fn=f"{__name__}:toy_coverage", coverage_description_ref=f"{__name__}:TOY_COVERAGE_DESCRIPTION",
+                   landscape_fn=f"{__name__}:toy_landscape" if landscape else None)
+
+
+def test_report_draws_the_landscape_of_every_env_that_defines_one(tmp_path, monkeypatch):
+    monkeypatch.setitem(ENVS, "toy", toy_env("toy", landscape=True))
+    monkeypatch.setitem(ENVS, "flat", toy_env("flat", landscape=False))
+    rng = np.random.default_rng(0)
+    for env in ("toy", "flat"):
+        for method in ("texb", "gail"):
+            for seed in (0, 1):
+                make_job(tmp_path / "sweep" / f"{env}_{method}_{seed}", env, method, seed,
+                         rng.uniform(-1, 1, (20, 2)), rng.uniform(-1, 1, (20, 2)), final_return=-rng.uniform(0, 5))
+    report = build_report([tmp_path / "sweep"], tmp_path / "out", reps=REPS).read_text()
+    figures = tmp_path / "out" / "figures"
+    assert (figures / "reward_landscapes_toy.png").is_file() and (figures / "reward_landscapes_toy.pdf").is_file()
+    assert not list(figures.glob("reward_landscapes_flat.*"))
+    assert "Learned reward on the toy square" in report and "![reward landscapes toy]" in report
+    assert "### flat\n\n_(no landscape" in report
+    assert f"- toy ({N_COVERAGE} states): {TOY_COVERAGE_DESCRIPTION}" in report
+    assert "std: sample standard deviation over seeds, ddof = 1" in report
