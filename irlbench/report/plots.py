@@ -108,8 +108,8 @@ def landscape_jobs(ok: pd.DataFrame) -> pd.DataFrame:
     """Per env with a landscape and per method, its lowest-seed job with a reward.pt (what a panel shows)."""
     has_reward = np.array([(Path(p) / "reward.pt").is_file() for p in ok["path"]], dtype=bool)
     drawn = ok[ok["env"].isin(landscape_envs(ok)).to_numpy(dtype=bool) & has_reward]
-    return drawn.sort_values(["env", "method", "seed"]).groupby(["env", "method"], sort=True).head(1) \
-        .reset_index(drop=True)
+    lowest_seed = drawn.sort_values(["env", "method", "seed"]).groupby(["env", "method"], sort=True).head(1)
+    return lowest_seed.reset_index(drop=True)
 
 
 def _expert_axes(job_dir: Path, landscape: Landscape) -> tuple[np.ndarray, np.ndarray]:
