@@ -1,8 +1,10 @@
 """Speed and expert-quality checks for the MuJoCo environments.
 
-    python -m irlbench.bench env [--env tiago_reach] [--steps N] [--repeats R]
+    python -m irlbench.bench env [--env tiago_reach] [--steps N] [--repeats R] [--n-substeps K ...]
         env steps/s next to its physical lower bound -- bare ``mujoco.mj_step`` x substeps plus
-        one mink IK solve per control step, timed in the same run -- and their ratio.
+        one IK solve per control step, timed in the same run -- their ratio, and the share of an
+        env step spent in each part (IK, physics substeps, observation). Several --n-substeps
+        values are timed side by side, interleaved repeat by repeat.
     python -m irlbench.bench expert [--env tiago_reach] [--episodes N]
         the scripted expert's success rate and mean final position error over seeded episodes.
     python -m irlbench.bench reach [--rot-range R ...] [--samples N] [--starts K]
@@ -25,7 +27,6 @@ import numpy as np
 from irlbench.envs.tiago_reach import (
     ARM_JOINTS,
     EE_SITE,
-    HORIZON,
     TARGET_POS_HIGH,
     TARGET_POS_LOW,
     TiagoReachEnv,
@@ -37,14 +38,18 @@ from irlbench.envs.tiago_reach import (
 ENVS = {"tiago_reach": (TiagoReachEnv, TiagoReachExpert)}
 
 
-def _median_rate(run, steps: int, repeats: int) -> float:
-    """Median over ``repeats`` of steps per second of ``run(steps)``."""
-    rates = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run(steps)
-        rates.append(steps / (time.perf_counter() - start))
-    return statistics.median(rates)
+def horizon(name: str) -> int:
+    """Episode length, as the env registry (the one source of truth) states it."""
+    from irlbench.envs import ENVS as REGISTRY
+
+    return REGISTRY[name].horizon
+
+
+def _rate(run, steps: int) -> float:
+    """Steps per second of one ``run(steps)``."""
+    start = time.perf_counter()
+    run(steps)
+    return steps / (time.perf_counter() - start)
 
 
 def _random_actions(env: TiagoReachEnv, steps: int) -> np.ndarray:
@@ -52,54 +57,111 @@ def _random_actions(env: TiagoReachEnv, steps: int) -> np.ndarray:
     return rng.uniform(-1.0, 1.0, (steps, env.action_space.shape[0])).astype(np.float32)
 
 
-def env_rate(env: TiagoReachEnv, steps: int, repeats: int) -> tuple[float, np.ndarray]:
-    """Median env steps/s under random actions, and the actuator controls the run produced."""
-    actions = _random_actions(env, steps)
-    controls = np.empty((steps, env.model.nu))
+PARTS = ("IK solve", "mj_step substeps", "observation")
 
-    def run(n: int) -> None:
+
+class EnvBench:
+    """Timings of one env configuration: whole env steps, the physics + IK bound, and step parts.
+
+    Each ``run_*`` does one repeat and appends to the lists, so that several configurations can be
+    timed interleaved (side by side under the same machine load).
+    """
+
+    def __init__(self, env: TiagoReachEnv, steps: int, horizon: int):
+        self.env, self.steps, self.horizon = env, steps, horizon
+        self.actions = _random_actions(env, steps)
+        self.controls = np.empty((steps, env.model.nu))
+        self.env_rates, self.bound_rates = [], []
+        self.part_seconds = {part: [] for part in PARTS}
+
+    def run_env(self) -> None:
+        """Env steps/s under random actions; records the controls for the bound's replay."""
+        env = self.env
+
+        def run(n: int) -> None:
+            env.reset(seed=0)
+            for i in range(n):
+                if i % self.horizon == self.horizon - 1:
+                    env.reset()
+                env.step(self.actions[i])
+                self.controls[i] = env.data.ctrl
+
+        self.env_rates.append(_rate(run, self.steps))
+
+    def run_bound(self) -> None:
+        """Control steps/s of the unavoidable work: one IK solve and the substeps, replaying the
+        env run's controls so the physics does the same work (same motion, same constraints)."""
+        env = self.env
+        model, data = env.model, mujoco.MjData(env.model)
+        site = data.site(env._site_id)
+
+        def run(n: int) -> None:
+            data.qpos[:] = env._nominal_qpos
+            mujoco.mj_forward(model, data)
+            for i in range(n):
+                if i % self.horizon == self.horizon - 1:
+                    mujoco.mj_resetData(model, data)
+                    data.qpos[:] = env._nominal_qpos
+                rotation = mink.SO3.from_matrix(site.xmat.reshape(3, 3))
+                target = mink.SE3.from_rotation_and_translation(rotation, site.xpos)
+                env._ik.solve(data.qpos[env._arm_qadr], target, env.control_dt)
+                data.ctrl[:] = self.controls[i]
+                mujoco.mj_step(model, data, nstep=env.n_substeps)
+
+        self.bound_rates.append(_rate(run, len(self.controls)))
+
+    def run_parts(self) -> None:
+        """Seconds per step in each part of ``env.step``, calling its own pieces in order."""
+        env, clock = self.env, time.perf_counter
+        totals = dict.fromkeys(PARTS, 0.0)
         env.reset(seed=0)
-        for i in range(n):
-            if i % HORIZON == HORIZON - 1:
+        for i in range(self.steps):
+            if i % self.horizon == self.horizon - 1:
                 env.reset()
-            env.step(actions[i])
-            controls[i] = env.data.ctrl
+            t0 = clock()
+            env._apply_action(env._validated(self.actions[i]))
+            t1 = clock()
+            env._simulate()
+            t2 = clock()
+            env._info(env._observation())
+            t3 = clock()
+            for part, seconds in zip(PARTS, (t1 - t0, t2 - t1, t3 - t2)):
+                totals[part] += seconds
+        for part in PARTS:
+            self.part_seconds[part].append(totals[part] / self.steps)
 
-    return _median_rate(run, steps, repeats), controls
-
-
-def bound_rate(env: TiagoReachEnv, controls: np.ndarray, repeats: int) -> float:
-    """Control steps/s of the unavoidable work: one IK solve and the substeps, replaying the
-    env run's controls so the physics does the same work (same motion, same constraints)."""
-    model, data = env.model, mujoco.MjData(env.model)
-    ik = env._ik
-    site = data.site(env._site_id)
-
-    def run(n: int) -> None:
-        data.qpos[:] = env._nominal_qpos
-        mujoco.mj_forward(model, data)
-        for i in range(n):
-            if i % HORIZON == HORIZON - 1:
-                mujoco.mj_resetData(model, data)
-                data.qpos[:] = env._nominal_qpos
-            target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(site.xmat.reshape(3, 3)), site.xpos)
-            ik.solve(data.qpos[env._arm_qadr], target, env.control_dt)
-            data.ctrl[:] = controls[i]
-            mujoco.mj_step(model, data, nstep=env.n_substeps)
-
-    return _median_rate(run, len(controls), repeats)
+    def report(self, label: str) -> None:
+        env_rate, bound_rate = statistics.median(self.env_rates), statistics.median(self.bound_rates)
+        print(f"{label}: {self.env.n_substeps} substeps x {self.env.model.opt.timestep * 1e3:g} ms, "
+              f"{self.steps} steps, median of {len(self.env_rates)}")
+        print(f"  env steps/s          {env_rate:9.1f}   ({1e3 / env_rate:.3f} ms per step)")
+        print(f"  bound steps/s        {bound_rate:9.1f}   (mj_step x {self.env.n_substeps} + 1 IK solve)")
+        print(f"  ratio env / bound    {env_rate / bound_rate:9.3f}")
+        medians = {part: statistics.median(seconds) for part, seconds in self.part_seconds.items()}
+        total = sum(medians.values())
+        for part, seconds in medians.items():
+            print(f"  {part:<20} {seconds * 1e6:7.1f} us  {seconds / total:6.1%} of the parts")
 
 
-def bench_env(name: str, steps: int, repeats: int) -> None:
+def bench_env(name: str, steps: int, repeats: int, substeps: list[int] | None = None) -> None:
     env_class, _ = ENVS[name]
-    env = env_class()
-    env.reset(seed=0)
-    measured, controls = env_rate(env, steps, repeats)
-    bound = bound_rate(env, controls, repeats)
-    print(f"{name}: {env.n_substeps} substeps x {env.model.opt.timestep * 1e3:g} ms, {steps} steps, median of {repeats}")
-    print(f"  env steps/s          {measured:9.1f}")
-    print(f"  bound steps/s        {bound:9.1f}   (mj_step x {env.n_substeps} + 1 mink solve_ik)")
-    print(f"  ratio env / bound    {measured / bound:9.3f}")
+    benches = {}
+    for n in substeps or [None]:
+        env = env_class() if n is None else env_class(n_substeps=n)
+        env.reset(seed=0)
+        benches[f"{name} n_substeps={env.n_substeps}"] = EnvBench(env, steps, horizon(name))
+    for _ in range(repeats):  # interleaved: every configuration sees the same load
+        for bench in benches.values():
+            bench.run_env()
+            bench.run_bound()
+            bench.run_parts()
+    for label, bench in benches.items():
+        bench.report(label)
+    if len(benches) > 1:
+        first, *others = benches.items()
+        for label, bench in others:
+            ratio = statistics.median(bench.env_rates) / statistics.median(first[1].env_rates)
+            print(f"  env steps/s {label} / {first[0]}: {ratio:.2f}")
 
 
 def bench_expert(name: str, episodes: int) -> None:
@@ -107,13 +169,14 @@ def bench_expert(name: str, episodes: int) -> None:
     env = env_class()
     expert = expert_class.for_env(env)
     successes, final_d_pos = [], []
+    steps = horizon(name)
     for seed in range(episodes):
         obs, info = env.reset(seed=seed)
-        for _ in range(HORIZON):
+        for _ in range(steps):
             obs, _, _, _, info = env.step(expert(obs))
         successes.append(info["is_success"])
         final_d_pos.append(info["d_pos"])
-    print(f"{name} expert over {episodes} seeded episodes (seeds 0..{episodes - 1}, {HORIZON} steps each):")
+    print(f"{name} expert over {episodes} seeded episodes (seeds 0..{episodes - 1}, {steps} steps each):")
     print(f"  success rate at the final step  {np.mean(successes):.3f}")
     print(f"  mean final d_pos                {np.mean(final_d_pos) * 100:.2f} cm")
     print(f"  median final d_pos              {np.median(final_d_pos) * 100:.2f} cm")
@@ -201,6 +264,7 @@ def main(argv: list[str] | None = None) -> None:
     env_parser.add_argument("--env", default="tiago_reach", choices=sorted(ENVS))
     env_parser.add_argument("--steps", type=int, default=500)
     env_parser.add_argument("--repeats", type=int, default=5)
+    env_parser.add_argument("--n-substeps", type=int, nargs="+", default=None, help="default: the env's")
     expert_parser = sub.add_parser("expert", help="scripted expert success rate")
     expert_parser.add_argument("--env", default="tiago_reach", choices=sorted(ENVS))
     expert_parser.add_argument("--episodes", type=int, default=100)
@@ -211,7 +275,7 @@ def main(argv: list[str] | None = None) -> None:
     reach_parser.add_argument("--starts", type=int, default=3)
     args = parser.parse_args(argv)
     if args.command == "env":
-        bench_env(args.env, args.steps, args.repeats)
+        bench_env(args.env, args.steps, args.repeats, args.n_substeps)
     elif args.command == "reach":
         rot_ranges = args.rot_range or sorted({ENVS[args.env][0]().target_rot_range, float(np.pi / 4)})
         bench_reach(args.env, rot_ranges, args.samples, args.starts)

@@ -13,17 +13,21 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import torch  # noqa: E402
 
+from irlbench.errors import ConfigError  # noqa: E402
 from tests.conftest import read_summary  # noqa: E402
 from irlbench.envs import tiago_reach  # noqa: E402
+from irlbench.envs import ENVS  # noqa: E402
 from irlbench.envs.tiago_reach import (  # noqa: E402
-    HORIZON,
     TARGET_POS_HIGH,
     TARGET_POS_LOW,
     TiagoModelUnavailableError,
     TiagoReachEnv,
     TiagoReachExpert,
+    check_options,
     tiago_state_reward,
 )
+
+HORIZON = ENVS["tiago_reach"].horizon
 
 torch.set_num_threads(1)
 
@@ -191,8 +195,165 @@ def test_texb_smoke_run_on_tiago_reach(cli):
     assert (run_dir / "reward.pt").is_file()
 
 
-def test_registry_horizon_matches_the_env():
-    from irlbench.envs import ENVS
+def test_the_registry_is_the_one_source_of_the_horizon():
+    from irlbench import bench
 
-    assert ENVS["tiago_reach"].horizon == tiago_reach.HORIZON
-    assert gym.make("irlbench/TiagoReach-v0").spec.max_episode_steps == tiago_reach.HORIZON
+    assert not hasattr(tiago_reach, "HORIZON")
+    assert gym.make("irlbench/TiagoReach-v0").spec.max_episode_steps == ENVS["tiago_reach"].horizon
+    assert bench.horizon("tiago_reach") == ENVS["tiago_reach"].horizon
+    with pytest.raises(ConfigError, match="horizon is not an option"):
+        check_options({"horizon": 100})
+
+
+# --- options ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "key, value, message",
+    [
+        ("max_pos_step", -1, "env.kwargs.max_pos_step must be > 0 (got -1.0)"),
+        ("max_rot_step", 0, "env.kwargs.max_rot_step must be > 0 (got 0.0)"),
+        ("n_substeps", 0, "env.kwargs.n_substeps must be an integer >= 1 (got 0)"),
+        ("n_substeps", 2.5, "env.kwargs.n_substeps must be an integer >= 1 (got 2.5)"),
+        ("target_rot_range", 3.2, "env.kwargs.target_rot_range must be in (0, pi) (got 3.2)"),
+        ("target_rot_range", 0.0, "env.kwargs.target_rot_range must be in (0, pi) (got 0.0)"),
+        ("pos_threshold", float("nan"), "env.kwargs.pos_threshold must be > 0 (got nan)"),
+        ("rot_threshold", "0.1", "env.kwargs.rot_threshold must be > 0 (got '0.1')"),
+        ("init_noise", -0.01, "env.kwargs.init_noise must be >= 0 (got -0.01)"),
+        ("render_mode", "human", "env.kwargs.render_mode must be null or 'rgb_array' (got 'human')"),
+        ("render_size", [0, 64], "env.kwargs.render_size must be [height, width] of positive integers (got [0, 64])"),
+    ],
+)
+def test_check_options_rejects_bad_values_in_one_line(key, value, message):
+    with pytest.raises(ConfigError) as raised:
+        check_options({key: value})
+    assert str(raised.value) == f"invalid config: {message}"
+
+
+def test_check_options_names_the_accepted_options_of_an_unknown_key():
+    with pytest.raises(ConfigError) as raised:
+        check_options({"max_pos_stp": 0.02})
+    accepted = ", ".join(tiago_reach.OPTION_RULES)
+    assert str(raised.value) == (
+        f"invalid config: env.kwargs.max_pos_stp is not an option of tiago_reach (accepted: {accepted})"
+    )
+
+
+def test_check_options_accepts_the_yaml_defaults_and_the_env_checks_its_own():
+    from omegaconf import OmegaConf
+
+    conf = OmegaConf.load(pathlib.Path(__file__).resolve().parents[1] / "conf" / "env" / "tiago_reach.yaml")
+    check_options(dict(conf.kwargs))
+    check_options(dict(OmegaConf.create({"render_size": [48, 64], "n_substeps": 20, "init_noise": 0})))
+    with pytest.raises(ConfigError, match="max_pos_step must be > 0"):
+        TiagoReachEnv(max_pos_step=-1)
+
+
+# --- speed measures keep the dynamics ----------------------------------------------------------
+
+
+def _directed_actions(seed, steps=100):
+    """A drift in one random direction plus noise: drives the arm to the edges of its reach."""
+    rng = np.random.default_rng(seed)
+    direction = rng.uniform(-1, 1, 6)
+    return np.clip(direction + 0.5 * rng.uniform(-1, 1, (steps, 6)), -1, 1).astype(np.float32)
+
+
+def test_every_contact_involves_the_right_arm(monkeypatch):
+    """Held-held collision checks are skipped; over random motion with every check done, each contact
+    has a right-arm geom in it, and the filtered env moves exactly like the unfiltered one."""
+    filtered = TiagoReachEnv()
+    build = tiago_reach.build_tiago_model
+    monkeypatch.setattr(tiago_reach, "build_tiago_model", lambda: build(filter_held_contacts=False))
+    unfiltered = TiagoReachEnv()
+    moving = tiago_reach._moving_geoms(unfiltered.model)
+    contacts = 0
+    for seed in range(4):
+        for env in (filtered, unfiltered):
+            env.reset(seed=seed)
+        for action in _directed_actions(seed):
+            obs, *_ = filtered.step(action)
+            np.testing.assert_array_equal(unfiltered.step(action)[0], obs)
+            data = unfiltered.data
+            contacts += data.ncon
+            assert all(moving[c.geom1] or moving[c.geom2] for c in data.contact[: data.ncon])
+    assert contacts > 0  # the arm does touch itself, the torso or the head: contacts stay enabled
+
+
+def _control_step_from(env, qpos, qvel, ctrl, n_substeps):
+    """Arm qpos and ee position one 40 ms control step after (qpos, qvel) under ``ctrl``."""
+    model = env.model
+    timestep = model.opt.timestep
+    model.opt.timestep = tiago_reach.CONTROL_DT / n_substeps
+    data = mujoco.MjData(model)
+    data.qpos[:], data.qvel[:], data.ctrl[:] = qpos, qvel, ctrl
+    mujoco.mj_step(model, data, nstep=n_substeps)
+    mujoco.mj_kinematics(model, data)
+    model.opt.timestep = timestep
+    return data.qpos[env._arm_qadr].copy(), data.site(env._site_id).xpos.copy()
+
+
+def test_default_substeps_track_joint_targets_like_the_2ms_reference(env):
+    """From states along random and directed motion, one control step at the default n_substeps ends
+    within tolerance of 20 x 2 ms: ee position within 1 mm (median) / 5 mm (worst), arm joints
+    within 0.03 rad; the reference itself differs from 80 x 0.5 ms by about half of that."""
+    pos_errors, joint_errors = [], []
+    for seed in range(3):
+        env.reset(seed=seed)
+        for action in _directed_actions(seed, steps=40):
+            qpos, qvel = env.data.qpos.copy(), env.data.qvel.copy()
+            env.step(action)
+            reference = _control_step_from(env, qpos, qvel, env.data.ctrl, 20)
+            tested = _control_step_from(env, qpos, qvel, env.data.ctrl, env.n_substeps)
+            joint_errors.append(np.abs(tested[0] - reference[0]).max())
+            pos_errors.append(np.linalg.norm(tested[1] - reference[1]))
+            assert np.all(np.isfinite(env.data.qvel)) and np.abs(env.data.qvel).max() < 20  # stable
+    assert np.median(pos_errors) < 1e-3 and max(pos_errors) < 5e-3, (np.median(pos_errors), max(pos_errors))
+    assert max(joint_errors) < 0.03, max(joint_errors)
+
+
+def test_control_step_is_40ms_whatever_the_substeps():
+    for n_substeps in (10, 20):
+        env = TiagoReachEnv(n_substeps=n_substeps)
+        env.reset(seed=0)
+        env.step(np.zeros(6, np.float32))
+        assert env.data.time == pytest.approx(0.04) and env.control_dt == pytest.approx(0.04)
+
+
+def test_observation_is_of_the_state_after_the_step(env):
+    env.reset(seed=1)
+    obs, *_ = env.step(np.ones(6, np.float32))
+    data = mujoco.MjData(env.model)
+    data.qpos[:], data.qvel[:] = env.data.qpos, env.data.qvel
+    mujoco.mj_forward(env.model, data)
+    np.testing.assert_allclose(obs[0:3], data.site(env._site_id).xpos, atol=1e-6)
+    velocity = np.zeros(6)
+    mujoco.mj_objectVelocity(env.model, data, mujoco.mjtObj.mjOBJ_SITE, env._site_id, velocity, 0)
+    np.testing.assert_allclose(obs[6:9], velocity[3:], atol=1e-5)
+
+
+def test_arm_ik_solves_minks_full_qp(env):
+    """The 7-dof QP gives mink.solve_ik's answer with every other dof frozen by equality constraints."""
+    import mink
+
+    ik = env._ik
+    rng = np.random.default_rng(0)
+    lower, upper = ik.lower, ik.upper
+    for _ in range(20):
+        arm_qpos = rng.uniform(lower + 0.05, upper - 0.05)
+        if rng.random() < 0.3:  # on a limit, where the bounds bind
+            joint = rng.integers(7)
+            arm_qpos[joint] = upper[joint] if rng.random() < 0.5 else lower[joint]
+        qpos = env._nominal_qpos.copy()
+        qpos[env._arm_qadr] = arm_qpos
+        configuration = mink.Configuration(env.model, qpos)
+        site = configuration.data.site(env._site_id)
+        rotation = tiago_reach.rotvec_to_matrix(rng.uniform(-0.1, 0.1, 3)) @ site.xmat.reshape(3, 3)
+        position = site.xpos + rng.uniform(-0.02, 0.02, 3)
+        target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(rotation), position)
+        ik.frame_task.set_target(target)
+        velocity = mink.solve_ik(
+            configuration, ik.tasks, 0.04, "daqp", damping=ik.DAMPING, limits=ik.limits, constraints=ik.constraints
+        )
+        expected = configuration.integrate(velocity, 0.04)
+        np.testing.assert_allclose(ik.solve(arm_qpos, target, 0.04), expected, atol=1e-6)

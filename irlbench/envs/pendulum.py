@@ -11,6 +11,8 @@ import numpy as np
 import torch
 from gymnasium.envs.classic_control.pendulum import PendulumEnv
 
+from irlbench.errors import ConfigError
+
 HORIZON = 200
 
 # Success: upright within UPRIGHT_ANGLE rad and slower than UPRIGHT_SPEED rad/s for the last
@@ -45,6 +47,25 @@ class PendulumWithSuccess(gym.Wrapper):
 def make_pendulum(**kwargs) -> gym.Env:
     """Entry point of ``irlbench/Pendulum-v1`` (TimeLimit is added by the registration)."""
     return PendulumWithSuccess(PendulumEnv(**kwargs))
+
+
+PENDULUM_OPTIONS = ("g", "render_mode")  # gymnasium PendulumEnv's keyword arguments
+
+
+def check_options(kwargs: dict) -> None:
+    """Raise a one-line ConfigError for the first unknown or invalid ``env.kwargs`` entry."""
+    for key in kwargs:
+        if key not in PENDULUM_OPTIONS:
+            accepted = ", ".join(PENDULUM_OPTIONS)
+            raise ConfigError(f"invalid config: env.kwargs.{key} is not an option of pendulum (accepted: {accepted})")
+    g = kwargs.get("g", 10.0)
+    is_number = isinstance(g, (int, float)) and not isinstance(g, bool)
+    if not (is_number and np.isfinite(g) and g > 0):
+        raise ConfigError(f"invalid config: env.kwargs.g must be > 0 (got {float(g) if is_number else g!r})")
+    render_mode = kwargs.get("render_mode")
+    if render_mode not in (None, "human", "rgb_array"):
+        rule = "null, 'human' or 'rgb_array'"
+        raise ConfigError(f"invalid config: env.kwargs.render_mode must be {rule} (got {render_mode!r})")
 
 
 def pendulum_state_reward(obs: torch.Tensor) -> torch.Tensor:

@@ -46,16 +46,17 @@ Reward (evaluation only): -(d_pos + 0.1 * d_rot), both read off the observation.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 
+import daqp
 import gymnasium as gym
 import mink
 import mujoco
 import numpy as np
 import torch
 
-from irlbench.errors import InputError
+from irlbench.errors import ConfigError, InputError
 
-HORIZON = 100
 OBS_DIM = 18
 ACT_DIM = 6
 
@@ -81,6 +82,7 @@ FORWARD_QUAT = np.array([0.5, 0.5, -0.5, 0.5])
 NOMINAL_EE_ROTVEC = np.array([-0.7019, 0.0841, 0.8726])
 
 ROT_WEIGHT = 0.1
+CONTROL_DT = 0.04  # s per action, whatever n_substeps is
 
 
 class TiagoModelUnavailableError(InputError, RuntimeError):
@@ -100,8 +102,12 @@ def load_tiago_spec() -> mujoco.MjSpec:
         ) from e
 
 
-def build_tiago_model() -> mujoco.MjModel:
-    """The reach scene: fixed base, end-effector site, mocap target marker, gravity compensation."""
+def build_tiago_model(filter_held_contacts: bool = True) -> mujoco.MjModel:
+    """The reach scene: fixed base, end-effector site, mocap target marker, gravity compensation.
+
+    With ``filter_held_contacts`` only contacts involving the right arm are detected (see
+    ``filter_held_contacts``); the dynamics are the same, collision detection costs less.
+    """
     spec = load_tiago_spec()
     spec.delete(spec.joint("reference"))  # with a free base the robot falls
     spec.body("arm_right_7_link").add_site(name=EE_SITE, pos=EE_SITE_POS, quat=ee_site_quat())
@@ -116,7 +122,33 @@ def build_tiago_model() -> mujoco.MjModel:
         conaffinity=0,
         group=2,
     )
-    return spec.compile()
+    model = spec.compile()
+    if filter_held_contacts:
+        _filter_held_contacts(model)
+    return model
+
+
+def _moving_geoms(model: mujoco.MjModel) -> np.ndarray:
+    """Mask of the geoms on the right arm (arm_right_1_link's subtree: links 1-7, the fingers)."""
+    root = model.body("arm_right_1_link").id
+    in_arm = np.zeros(model.nbody, dtype=bool)
+    for body in range(model.nbody):  # parents come before children
+        in_arm[body] = body == root or (body > 0 and in_arm[model.body_parentid[body]])
+    return in_arm[model.geom_bodyid]
+
+
+def _filter_held_contacts(model: mujoco.MjModel) -> None:
+    """Skip collision checks between two held bodies (base, wheels, torso, head, left arm, floor).
+
+    Contract: every contact the reach task can make has a right-arm geom in it (tested: the arm
+    touches itself, the torso and the head, the held bodies never touch each other since they keep
+    their nominal pose), so filtering the held-held pairs changes nothing but the collision cost.
+    Held geoms keep contype 1 and get conaffinity 0, so they collide with the arm (conaffinity 1) only.
+    """
+    collides = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
+    moving = _moving_geoms(model)
+    model.geom_contype[collides] = 1
+    model.geom_conaffinity[collides] = moving[collides].astype(model.geom_conaffinity.dtype)
 
 
 # MuJoCo's own conversions: scipy's Rotation costs more per call than a physics substep.
@@ -164,10 +196,20 @@ def tiago_state_reward(obs: torch.Tensor) -> torch.Tensor:
 
 
 class ArmIK:
-    """One differential-IK step on the right arm; every other dof is frozen."""
+    """One differential-IK step on the right arm; every other dof is frozen.
+
+    The QP is mink's (frame + posture tasks, configuration limits, frozen dofs), solved over the 7
+    arm dofs alone: freezing the other dofs as equality constraints, as ``mink.solve_ik`` does, has
+    the same solution, and the 7-variable box-bounded QP skips most of the per-step assembly
+    (tested against ``mink.solve_ik``).
+    """
+
+    DAMPING = 1e-3
+    LIMIT_GAIN = 0.95  # mink.ConfigurationLimit's default
 
     def __init__(self, model: mujoco.MjModel, arm_qadr: np.ndarray, arm_dofs: np.ndarray, nominal_qpos: np.ndarray):
         self.arm_qadr = arm_qadr
+        self.arm_dofs = arm_dofs
         self.qpos = nominal_qpos.copy()
         self.configuration = mink.Configuration(model, self.qpos)
         # Position outweighs orientation so that, where joint limits bind, the gripper keeps closing
@@ -176,27 +218,106 @@ class ArmIK:
         # Small pull towards the nominal arm pose resolves the 7-dof arm's redundancy.
         self.posture_task = mink.PostureTask(model, cost=1e-3)
         self.posture_task.set_target(nominal_qpos)
-        self.limits = [mink.ConfigurationLimit(model)]
+        self.tasks = [self.frame_task, self.posture_task]
+        self.limits = [mink.ConfigurationLimit(model, gain=self.LIMIT_GAIN)]
         frozen = sorted(set(range(model.nv)) - set(arm_dofs.tolist()))
         self.constraints = [mink.DofFreezingTask(model, frozen)]
+        arm_joints = model.dof_jntid[arm_dofs]
+        assert np.all(model.jnt_type[arm_joints] == mujoco.mjtJoint.mjJNT_HINGE)  # qpos += dq below
+        self.lower, self.upper = model.jnt_range[arm_joints].T
+        self._no_rows = np.zeros((0, len(arm_dofs)))
 
     def solve(self, arm_qpos: np.ndarray, target: mink.SE3, dt: float) -> np.ndarray:
         """Full qpos one control step from ``arm_qpos`` towards the end-effector ``target``."""
-        # Held joints enter at their nominal values: the measured ones may sit a hair past a
-        # limit (open fingers), which would make the frozen-dof QP infeasible.
+        del dt  # the QP is posed in displacements; mink divides and multiplies by dt again
+        # Held joints enter at their nominal values (the measured ones differ by servo error).
         self.qpos[self.arm_qadr] = arm_qpos
         self.configuration.update(self.qpos)
         self.frame_task.set_target(target)
-        velocity = mink.solve_ik(
-            self.configuration,
-            [self.frame_task, self.posture_task],
-            dt,
-            solver="daqp",
-            damping=1e-3,
-            limits=self.limits,
-            constraints=self.constraints,
-        )
-        return self.configuration.integrate(velocity, dt)
+        hessian = np.eye(len(self.arm_dofs)) * self.DAMPING
+        linear = np.zeros(len(self.arm_dofs))
+        for task in self.tasks:
+            weighted_jacobian, weighted_error, mu = task.compute_qp_residual(self.configuration)
+            jacobian = weighted_jacobian[:, self.arm_dofs]
+            hessian += jacobian.T @ jacobian + mu * np.eye(len(self.arm_dofs))
+            linear -= weighted_error @ jacobian
+        upper = self.LIMIT_GAIN * (self.upper - arm_qpos)
+        lower = -self.LIMIT_GAIN * (arm_qpos - self.lower)
+        delta, _, exitflag, _ = daqp.solve(hessian, linear, self._no_rows, upper, lower, np.zeros(len(upper), np.intc))
+        if exitflag < 1:
+            raise mink.NoSolutionFound("daqp")
+        qpos = self.qpos.copy()
+        qpos[self.arm_qadr] += delta
+        return qpos
+
+
+def _number(value, integer: bool = False) -> float | int | None:
+    """``value`` as a float (an int where ``integer``), or None if it is not such a finite number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return None
+    if not np.isfinite(value):
+        return None
+    if integer:
+        return int(value) if float(value).is_integer() else None
+    return float(value)
+
+
+def _positive(value) -> tuple[bool, object]:
+    number = _number(value)
+    return number is not None and number > 0, value if number is None else number
+
+
+def _non_negative(value) -> tuple[bool, object]:
+    number = _number(value)
+    return number is not None and number >= 0, value if number is None else number
+
+
+def _rotation_range(value) -> tuple[bool, object]:
+    number = _number(value)  # below pi keeps target rotation vectors off the wrap-around
+    return number is not None and 0 < number < np.pi, value if number is None else number
+
+
+def _substeps(value) -> tuple[bool, object]:
+    number = _number(value, integer=True)
+    return number is not None and number >= 1, value
+
+
+def _render_mode(value) -> tuple[bool, object]:
+    return value in (None, "rgb_array"), value
+
+
+def _render_size(value) -> tuple[bool, object]:
+    is_pair = isinstance(value, Sequence) and not isinstance(value, str)  # Hydra gives a ListConfig
+    sizes = [_number(v, integer=True) for v in value] if is_pair else []
+    return len(sizes) == 2 and all(size is not None and size > 0 for size in sizes), value
+
+
+# option -> (rule as the error states it, check returning (ok, value to report))
+OPTION_RULES = {
+    "max_pos_step": ("> 0", _positive),
+    "max_rot_step": ("> 0", _positive),
+    "n_substeps": ("an integer >= 1", _substeps),
+    "target_rot_range": ("in (0, pi)", _rotation_range),
+    "pos_threshold": ("> 0", _positive),
+    "rot_threshold": ("> 0", _positive),
+    "init_noise": (">= 0", _non_negative),
+    "render_mode": ("null or 'rgb_array'", _render_mode),
+    "render_size": ("[height, width] of positive integers", _render_size),
+}
+
+
+def check_options(kwargs: dict) -> None:
+    """Raise a one-line ConfigError for the first unknown or invalid ``env.kwargs`` entry."""
+    for key, value in kwargs.items():
+        if key not in OPTION_RULES:
+            raise ConfigError(
+                f"invalid config: env.kwargs.{key} is not an option of tiago_reach "
+                f"(accepted: {', '.join(OPTION_RULES)})"
+            )
+        rule, check = OPTION_RULES[key]
+        ok, shown = check(value)
+        if not ok:
+            raise ConfigError(f"invalid config: env.kwargs.{key} must be {rule} (got {shown!r})")
 
 
 class TiagoReachEnv(gym.Env):
@@ -208,8 +329,7 @@ class TiagoReachEnv(gym.Env):
         self,
         max_pos_step: float = 0.02,  # metres per control step at |action| = 1
         max_rot_step: float = 0.1,  # radians per control step at |action| = 1
-        n_substeps: int = 20,  # 2 ms physics steps per control step
-        horizon: int = HORIZON,  # informational: truncation comes from TimeLimit
+        n_substeps: int = 10,  # physics steps per 40 ms control step
         target_rot_range: float = np.pi / 6,  # per-axis bound of the target rotation vector
         pos_threshold: float = 0.02,  # success: d_pos below this (metres) ...
         rot_threshold: float = 0.1,  # ... and d_rot below this (radians)
@@ -219,10 +339,21 @@ class TiagoReachEnv(gym.Env):
     ):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        check_options(
+            {
+                "max_pos_step": max_pos_step,
+                "max_rot_step": max_rot_step,
+                "n_substeps": n_substeps,
+                "target_rot_range": target_rot_range,
+                "pos_threshold": pos_threshold,
+                "rot_threshold": rot_threshold,
+                "init_noise": init_noise,
+                "render_size": render_size,
+            }
+        )
         self.max_pos_step = float(max_pos_step)
         self.max_rot_step = float(max_rot_step)
         self.n_substeps = int(n_substeps)
-        self.horizon = int(horizon)
         self.target_rot_range = float(target_rot_range)
         self.pos_threshold = float(pos_threshold)
         self.rot_threshold = float(rot_threshold)
@@ -232,8 +363,10 @@ class TiagoReachEnv(gym.Env):
         self._renderer = None
 
         self.model = build_tiago_model()
+        # Fixed 40 ms control step; n_substeps only sets the physics resolution.
+        self.model.opt.timestep = CONTROL_DT / self.n_substeps
         self.data = mujoco.MjData(self.model)
-        self.control_dt = self.model.opt.timestep * self.n_substeps
+        self.control_dt = CONTROL_DT
         self._site_id = self.model.site(EE_SITE).id
         self._target_mocap = self.model.body("target").mocapid[0]
         arm_ids = [self.model.joint(name).id for name in ARM_JOINTS]
@@ -274,7 +407,15 @@ class TiagoReachEnv(gym.Env):
         return obs, self._info(obs)
 
     def step(self, action):
-        action = self._validated(action)
+        self._apply_action(self._validated(action))
+        self._simulate()
+        obs = self._observation()
+        d_pos, d_rot = pose_distances(obs)
+        reward = -(d_pos + ROT_WEIGHT * d_rot)
+        return obs, reward, False, False, self._info(obs)
+
+    def _apply_action(self, action: np.ndarray) -> None:
+        """IK from the pose increment ``action`` (already validated) to the arm's position targets."""
         ee_pos, ee_mat = self._ee_pose()
         target = mink.SE3.from_rotation_and_translation(
             mink.SO3.from_matrix(rotvec_to_matrix(action[3:] * self.max_rot_step) @ ee_mat),
@@ -282,12 +423,15 @@ class TiagoReachEnv(gym.Env):
         )
         qpos_target = self._ik.solve(self.data.qpos[self._arm_qadr], target, self.control_dt)
         self.data.ctrl[self._position_actuators] = qpos_target[self._actuator_qadr]
-        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
 
-        obs = self._observation()
-        d_pos, d_rot = pose_distances(obs)
-        reward = -(d_pos + ROT_WEIGHT * d_rot)
-        return obs, reward, False, False, self._info(obs)
+    def _simulate(self) -> None:
+        """One control step of physics; positions and velocities of frames then match the new state."""
+        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+        # mj_step leaves xpos/cvel at the state before its last integration: refresh what
+        # observations and the next IK target read (site pose, site velocity).
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_comVel(self.model, self.data)
 
     def _validated(self, action) -> np.ndarray:
         action = np.asarray(action, dtype=np.float64)
