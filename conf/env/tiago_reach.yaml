@@ -3,11 +3,13 @@ defaults:
   - _self_
 name: tiago_reach
 gym_id: irlbench/TiagoReach-v0
-kwargs:  # passed to gymnasium.make(gym_id, **kwargs); defaults of irlbench.envs.tiago_reach.TiagoReachEnv
-  max_pos_step: 0.02        # end-effector translation per control step at |action| = 1 (m)
-  max_rot_step: 0.1         # end-effector rotation per control step at |action| = 1 (rad)
-  n_substeps: 20            # 2 ms physics steps per control step: 40 ms control, 4 s episodes
-  target_rot_range: 0.5236  # per-axis bound of the target rotation vector (rad, pi/6)
+# passed to gymnasium.make(gym_id, **kwargs); defaults of irlbench.envs.tiago_reach.TiagoReachEnv,
+# checked by irlbench.envs.tiago_reach.check_options. Measurements: docs/tiago_reach.md.
+kwargs:
+  max_pos_step: 0.02        # end-effector translation per control step at |action| = 1 (m), > 0
+  max_rot_step: 0.1         # end-effector rotation per control step at |action| = 1 (rad), > 0
+  n_substeps: 10            # physics steps per 40 ms control step (4 ms each), integer >= 1
+  target_rot_range: 0.5236  # per-axis bound of the target rotation vector (rad, pi/6), in (0, pi)
   pos_threshold: 0.02       # info["is_success"]: position error below this (m) ...
   rot_threshold: 0.1        # ... and rotation-vector error below this (rad)
-  init_noise: 0.02          # uniform noise on the nominal right-arm joints at reset (rad)
+  init_noise: 0.02          # uniform noise on the nominal right-arm joints at reset (rad), >= 0

@@ -11,34 +11,21 @@ Targets: position uniform in x in [0.60, 0.75] m, y in [-0.30, 0.00] m, z in [0.
 gripper orientation. The end-effector site is defined so that the nominal orientation is the
 identity, which keeps every rotation vector far from the pi wrap-around.
 
-Nominal configuration, chosen with ``python -m irlbench.bench reach`` (offline IK scan) and
-``python -m irlbench.bench expert``: torso lift 0.25 m (range [0, 0.35]); nominal gripper
-orientation ``NOMINAL_EE_ROTVEC`` = Rz(0.8) Ry(0.35) Rx(-0.6) of "pointing along +x, fingers
-closing horizontally": turned 0.8 rad inwards (towards +y), tilted 0.35 rad down, rolled -0.6 rad
-about the approach axis, which roughly lines the gripper up with the forearm; nominal arm pose by
-IK for the box centre at that orientation (farthest from the joint limits out of 8 IK starts).
-Of 25+ candidates (torso 0.15/0.25/0.35, tilt 0-1.05, roll -1.2..1.2, yaw -0.4..0.8) this one
-gave the best scripted-expert results.
-
-Orientation range: the spec's pi/4 per axis does not fit the TIAGo arm. At the nominal
-orientation the whole box is reachable (all 8 corners, tested). ``python -m irlbench.bench
-reach`` (IK from the nominal pose / or from 3 random starts; reach = 5 mm and 0.02 rad) measures
-uniform targets 0.86 / 0.87 reachable at pi/4 and 0.99 / 0.99 at pi/6 (box corners x orientation
-extremes: 0.39 / 0.52 and 0.66 / 0.70); over 25+ nominal candidates the best reached <= 0.93 at
-pi/4 even from 7 starts. The scripted expert (gain 1, seeds 0..99) succeeds on 84 % at pi/4,
-91 % at pi/5 and 96 % at pi/6. Failures sit against the wrist-pitch limit (arm_right_6_joint,
-+-1.41 rad) and the upper-arm roll limit (arm_right_3_joint); at pi/6 two of the four failing
-targets (seeds 29, 69: gripper turned inwards and down near y = -0.30) are out of reach for IK
-too. The default range is therefore pi/6 per axis, the largest tested that gives >= 95 %.
+Nominal configuration: torso lift 0.25 m; nominal gripper orientation ``NOMINAL_EE_ROTVEC`` =
+Rz(0.8) Ry(0.35) Rx(-0.6) of "pointing along +x, fingers closing horizontally"; nominal arm pose
+by IK for the box centre at that orientation. The default ``target_rot_range`` is pi/6 per axis:
+pi/4 does not fit the arm's joint limits. How both were chosen, and what was measured, is in
+docs/tiago_reach.md.
 
 Control: an action is an end-effector pose increment (dx, dy, dz, droll, dpitch, dyaw) in
 [-1, 1]^6, scaled by ``max_pos_step`` / ``max_rot_step`` and applied in the base frame
-(translation added, rotation left-multiplied). Differential IK (mink, daqp) on the 7
+(translation added, rotation left-multiplied). Differential IK (mink's tasks, daqp) on the 7
 right-arm joints turns it into joint position targets for the arm's position actuators,
-then ``n_substeps`` physics steps of 2 ms run (default 20: a 40 ms control step, so the
-100-step horizon is 4 s). Torso, head, left arm and grippers hold a fixed nominal
-configuration. Gravity compensation is enabled on the robot's bodies, as on the real
-TIAGo, so position targets are tracked without sag.
+then ``n_substeps`` physics steps run in one 40 ms control step (the 100-step horizon of the
+env registry is 4 s). Torso, head, left arm and grippers hold a fixed nominal configuration.
+Gravity compensation is enabled on the robot's bodies, as on the real TIAGo, so position
+targets are tracked without sag. Contacts stay enabled (the arm can touch itself, the torso and
+the head); only collision checks between two held bodies are skipped.
 
 Reward (evaluation only): -(d_pos + 0.1 * d_rot), both read off the observation.
 """
@@ -64,7 +51,7 @@ TARGET_POS_LOW = np.array([0.60, -0.30, 0.65])
 TARGET_POS_HIGH = np.array([0.75, 0.00, 0.85])
 
 ARM_JOINTS = tuple(f"arm_right_{i}_joint" for i in range(1, 8))
-# Found by IK for the box centre at the nominal orientation; >= 0.29 rad from every limit.
+# IK for the box centre at the nominal orientation; >= 0.29 rad from every limit.
 NOMINAL_ARM_QPOS = np.array([1.136, 0.929, 0.478, 1.586, -0.546, -1.116, 0.366])
 NOMINAL_HELD_QPOS = {
     "torso_lift_joint": 0.25,  # m, range [0, 0.35]
@@ -488,9 +475,8 @@ class TiagoReachEnv(gym.Env):
 class TiagoReachExpert:
     """Proportional controller on the end-effector pose error read from the observation.
 
-    With the default gain 1 each step asks for the whole remaining error, clipped to one
-    step's reach; measured on seeds 0..99 at pi/6, gain 1 succeeds on 96 % (0.26 cm mean
-    final d_pos) against 94 % (0.64 cm) for gain 0.5, which ends more often against a limit.
+    With the default gain 1 each step asks for the whole remaining error, clipped to one step's
+    reach (the gain comparison is in docs/tiago_reach.md).
     """
 
     def __init__(self, gain: float = 1.0, max_pos_step: float = 0.02, max_rot_step: float = 0.1):
