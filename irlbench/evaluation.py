@@ -9,6 +9,11 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+# Version 2: every evaluation of a job and its reference levels run the same episodes, and every
+# method runs in the trainer's one loop. Summaries without the field come from version 1 (episodes
+# re-drawn at each evaluation, GAIL in imitation's own loop); the report says so.
+PROTOCOL_VERSION = 2
+
 Policy = Callable[[np.ndarray], np.ndarray]  # batch of observations -> batch of actions
 
 

@@ -47,7 +47,7 @@ from irlbench.config import RESULT_NEUTRAL_KEYS, RunConfig
 from irlbench.demos import Demonstrations, load_or_record
 from irlbench.envs import ENVS
 from irlbench.errors import DivergenceError, InputError
-from irlbench.evaluation import Evaluator, EvalResult, expert_policy, random_policy, sb3_policy
+from irlbench.evaluation import PROTOCOL_VERSION, Evaluator, EvalResult, expert_policy, random_policy, sb3_policy
 from irlbench.metrics_log import MetricsLog
 from irlbench.registry import METHODS
 from irlbench.rewards import export_torchscript
@@ -165,6 +165,7 @@ class Job:
         self.summary = {"method": run.method.name, "env": run.env.name, "gym_id": self.env_info.gym_id,
                         "seed": run.seed, "experiment": run.experiment.name, "config_hash": config_hash(run),
                         "overrides": self.overrides, "git_revision": git_revision(),
+                        "protocol_version": PROTOCOL_VERSION,
                         "requested_total_timesteps": run.experiment.total_timesteps,
                         "total_timesteps": self.total_timesteps, "status": "failed", "error": None,
                         "diverged_at_timestep": None, "timesteps_done": 0, "reference": None, "final": None}

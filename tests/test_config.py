@@ -107,5 +107,8 @@ def test_the_env_registry_is_the_one_source_of_gym_id_and_horizon():
     assert "gym_id" not in {f.name for f in dataclasses.fields(EnvConfig)}
     for info in ENVS.values():
         assert gym.spec(info.gym_id).max_episode_steps == info.horizon
+    from omegaconf import OmegaConf
+
     for path in (CONF / "env").glob("*.yaml"):
-        assert "gym_id" not in path.read_text() and "horizon" not in path.read_text(), path
+        env = OmegaConf.load(path)
+        assert not {"gym_id", "horizon"} & {*env, *env.kwargs}, path

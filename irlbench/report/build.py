@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from irlbench.envs import ENVS
+from irlbench.evaluation import PROTOCOL_VERSION
 from irlbench.report import plots, recovery, stats
 from irlbench.report.collect import load_curves, load_jobs, ok_jobs
 from irlbench.report.paths import readable
@@ -133,6 +134,13 @@ def _data_warnings(jobs: pd.DataFrame) -> list[str]:
     if jobs["experiment"].nunique() > 1:
         pooled = ", ".join(sorted(jobs["experiment"].unique()))
         lines.append(f"Warning: jobs of several experiments are pooled ({pooled}).")
+    old = jobs[jobs["protocol_version"] < PROTOCOL_VERSION]
+    if len(old):
+        revisions = ", ".join(sorted({str(rev)[:7] for rev in old["git_revision"]}))
+        lines.append(f"Warning: {len(old)} of {len(jobs)} jobs ran under evaluation protocol version "
+                     f"{old['protocol_version'].min()} (revisions {revisions}), before version {PROTOCOL_VERSION} "
+                     "fixed the evaluation episodes and put every method in one training loop; their numbers "
+                     "are not comparable with later runs.")
     ok = ok_jobs(jobs)
     duplicated = ok[ok.duplicated(["method", "env", "seed", "experiment"], keep=False)]
     if len(duplicated):  # counted twice in every statistic

@@ -17,7 +17,7 @@ from irlbench.report.paths import readable
 
 REFERENCE_KEYS = ("expert_return_mean", "expert_success_rate", "random_return_mean", "random_success_rate")
 SUMMARY_KEYS = ("method", "env", "seed", "experiment", "status", "error", "diverged_at_timestep", "timesteps_done",
-                "total_timesteps", "wall_time_s", "config_hash", "git_revision")
+                "total_timesteps", "wall_time_s", "config_hash", "git_revision", "protocol_version")
 JOB_COLUMNS = (*SUMMARY_KEYS, "algorithm", *REFERENCE_KEYS, "final_return", "final_return_std", "final_success_rate",
                "path")
 IDENTITY_KEYS = ("method", "env", "seed", "experiment")  # what a job is, reported in their own columns
@@ -55,6 +55,7 @@ def _job_row(job_dir: Path) -> dict:
     reference = summary.get("reference") or {}
     final = summary.get("final") or {}
     row = {key: summary.get(key) for key in SUMMARY_KEYS}
+    row["protocol_version"] = summary.get("protocol_version", 1)  # absent before the field existed
     row.update(algorithm=row["method"], method=variant_label(row["method"], summary.get("overrides") or []))
     row.update({key: reference.get(key, math.nan) for key in REFERENCE_KEYS})
     row.update(final_return=final.get("eval_return_mean", math.nan),
