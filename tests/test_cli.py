@@ -147,3 +147,31 @@ def test_saved_policy_reproduces_the_final_evaluation(cli):
         returns.append(total)
     np.testing.assert_allclose(returns, final["rewards"].sum(axis=1), rtol=1e-5)
     assert np.mean(returns) == pytest.approx(read_summary(run_dir)["final"]["eval_return_mean"], rel=1e-5)
+
+
+def test_bad_input_found_during_setup_is_one_line_and_still_recorded(cli, tmp_path):
+    run_dir, proc = cli("method=oracle", f"demos.path={tmp_path / 'missing.npz'}", check=False)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr + proc.stdout
+    assert proc.stderr.strip().splitlines() == [f"irlbench: demonstrations file {tmp_path / 'missing.npz'} does not exist"]
+    summary = read_summary(run_dir)
+    assert summary["status"] == "failed" and "DemonstrationsError" in summary["error"]
+
+
+def test_an_unexpected_failure_keeps_its_traceback(cli):
+    _, proc = cli("method=texb", "+ppo.policy_kwargs.no_such_argument=1", check=False)
+    assert proc.returncode == 1 and "Traceback" in proc.stderr
+
+
+def test_a_failure_in_logger_start_up_still_leaves_a_summary(tmp_path, monkeypatch):
+    import irlbench.trainer as trainer
+
+    def broken_logger(*args, **kwargs):
+        raise ConnectionError("wandb unreachable")
+
+    monkeypatch.setattr(trainer, "MetricsLog", broken_logger)
+    job = Job(compose_run("method=oracle", f"demos.cache_dir={tmp_path / 'demos'}"), tmp_path / "job")
+    with pytest.raises(ConnectionError):
+        job.execute()
+    summary = json.loads((tmp_path / "job" / "summary.json").read_text())
+    assert summary["status"] == "failed" and summary["error"] == "ConnectionError: wandb unreachable"
+    assert summary["method"] == "oracle" and summary["timesteps_done"] == 0

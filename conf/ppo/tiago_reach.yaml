@@ -1,11 +1,13 @@
+# PPO on TIAGo reach, shared by every method. Chosen on the oracle alone (docs/tiago_reach.md, "PPO
+# settings": what was tried and what each trial gave); no method's result entered the choice.
 defaults:
   - ppo_config
   - _self_
 policy: MlpPolicy
-n_envs: 4
-n_steps: 500           # 5 episodes of 100 steps per env: 2000 samples per update
-batch_size: 100
-gamma: 0.98            # effective horizon ~50 steps, within the 100-step episode
+n_envs: 8
+n_steps: 256           # 2,048 env steps per rollout
+batch_size: 256
+gamma: 0.95
 gae_lambda: 0.95
 learning_rate: 3.0e-4
 n_epochs: 10
@@ -15,4 +17,9 @@ use_sde: false
 sde_sample_freq: -1
 max_grad_norm: 0.5
 vf_coef: 0.5
-policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}  # std 0.37: std 1 on [-1, 1] actions mostly jitters the arm (100k oracle steps: return -11.2 vs -16.1, random -20.9, expert -6.6)
+policy_kwargs: {net_arch: [128, 128], log_std_init: -1.0}  # std 0.37 on [-1, 1] actions
+# VecNormalize: the policy sees normalized observations; every method still learns from and pays
+# rewards on raw ones. The reward normalization scales whatever reward a method pays, for all alike.
+normalize_observations: true
+normalize_rewards: true
+clip_observations: 10.0

@@ -1,0 +1,7 @@
+# @package _global_
+# The TIAGo reach budget B (200 rollouts of the shared TIAGo PPO's 2,048 env steps).
+experiment:
+  name: tiago
+  total_timesteps: 409600
+  eval_every: 20480
+  n_eval_episodes: 20
