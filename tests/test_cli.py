@@ -64,8 +64,9 @@ def test_smoke_run_writes_every_artifact_and_repeats_exactly(cli, method, tmp_pa
     proc = subprocess.run([sys.executable, "-c", STANDALONE_LOAD, str(run_dir / "reward.pt"), "3"],
                           capture_output=True, text=True, cwd=tmp_path, env={**os.environ, "PYTHONPATH": ""})
     assert proc.returncode == 0, proc.stderr
-    again, _ = cli(*overrides)
-    pd.testing.assert_frame_equal(metrics, metrics_without_time(again))
+    # the same config again, in-process this time (the CLI adds nothing to determinism)
+    Job(compose_run(*overrides, f"demos.cache_dir={tmp_path / 'demos'}"), tmp_path / "again").execute()
+    pd.testing.assert_frame_equal(metrics, metrics_without_time(tmp_path / "again"))
 
 
 def test_another_seed_gives_other_results(cli):

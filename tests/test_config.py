@@ -46,6 +46,9 @@ def test_ppo_group_follows_env():
         ("experiment.total_timesteps=100", "experiment.total_timesteps"),
         ("ppo.gamma=1.5", "ppo.gamma"),
         ("demos.n_trajectories=0", "demos.n_trajectories"),
+        ("env=tiago_reach env.kwargs.max_pos_step=-1", "env.kwargs.max_pos_step"),
+        ("+env.kwargs.g=-3", "env.kwargs.g"),
+        ("ppo.clip_observations=0", "ppo.clip_observations"),
     ],
 )
 def test_invalid_values_name_the_field(override, field):

@@ -75,7 +75,8 @@ def pendulum_state_reward(obs: torch.Tensor) -> torch.Tensor:
 class PendulumExpert:
     """Energy-based swing-up, switching to a PD controller once within ``catch_angle`` of upright.
 
-    Mean return -142.5 and success 1.00 over the 100 episodes seeded 0-99 (tests check > -200).
+    Contract (tests/test_pendulum.py): mean return > -200 and success >= 95 % over the episodes seeded
+    0-99; the measured values are in docs/pendulum.md.
     """
 
     def __init__(self, energy_gain: float = 1.0, catch_angle: float = 0.5, kp: float = 10.0, kd: float = 2.0):
