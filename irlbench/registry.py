@@ -20,6 +20,7 @@ from hydra.core.config_store import ConfigStore
 
 from irlbench.algos.base import Method
 from irlbench.algos.exbal import ExbalIRL
+from irlbench.algos.frozen import Frozen
 from irlbench.algos.gail import Gail
 from irlbench.algos.oracle import Oracle
 from irlbench.algos.texb import TexbIRL
@@ -67,7 +68,7 @@ def _load_entry_points() -> None:
         register_method(method_class)
 
 
-for _builtin in (TexbIRL, Gail, ExbalIRL, TwCirl, Oracle):
+for _builtin in (TexbIRL, Gail, ExbalIRL, TwCirl, Oracle, Frozen):
     register_method(_builtin)
 register_configs()
 _load_entry_points()

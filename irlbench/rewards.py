@@ -79,11 +79,17 @@ def export_torchscript(model: nn.Module, obs_dim: int, path: str | Path) -> Path
     """
     path = Path(path)
     model = model.eval()
+    if isinstance(model, torch.jit.ScriptModule):  # already TorchScript (a frozen reward): saved as it is
+        return _save_atomically(model, path)
     example = torch.randn(8, obs_dim)
     with torch.no_grad():
         traced = torch.jit.trace(model, example, check_inputs=[(torch.randn(3, obs_dim),)])
+    return _save_atomically(traced, path)
+
+
+def _save_atomically(module: torch.jit.ScriptModule, path: Path) -> Path:
     tmp = path.with_name(path.name + ".tmp")
-    traced.save(str(tmp))
+    module.save(str(tmp))
     tmp.replace(path)
     return path
 

@@ -11,7 +11,8 @@ Artifacts of a job (in its output folder), all written to ``partial/`` first and
 place at the end, ``summary.json`` last, so a finished result is never replaced by a partial one:
 
 - ``config.yaml``: the resolved config;           - ``metrics.csv``: one row per evaluation;
-- ``summary.json``: status ok/diverged/failed, final metrics, reference levels, git revision;
+- ``summary.json``: status ok/diverged/failed, final metrics, reference levels, git revision, the
+  method's ``summary_fields()`` (``method_details``);
 - ``policy.zip``: the SB3 PPO policy;              - ``vecnormalize.pkl``: its observation
   normalization statistics (only with ``ppo.normalize_*``; ``VecNormalize.load``);
 - ``reward_model.pt``: the reward's state_dict;   - ``demos.npz``: the demonstrations used;
@@ -167,7 +168,8 @@ class Job:
                         "overrides": self.overrides, "git_revision": git_revision(),
                         "requested_total_timesteps": run.experiment.total_timesteps,
                         "total_timesteps": self.total_timesteps, "status": "failed", "error": None,
-                        "diverged_at_timestep": None, "timesteps_done": 0, "reference": None, "final": None}
+                        "diverged_at_timestep": None, "timesteps_done": 0, "reference": None, "final": None,
+                        "method_details": {}}
 
     # -- the job ---------------------------------------------------------------------------------
     def execute(self) -> dict:
@@ -218,6 +220,7 @@ class Job:
             horizon=self.env_info.horizon, rollout_size=run.ppo.rollout_size, out_dir=self.staging, seed=run.seed,
             true_state_reward=self.env_info.state_reward if method_class.uses_true_reward else None)
         self.method = method_class(run.method, context)
+        self.summary["method_details"] = self.method.summary_fields()
         self.ppo = PPO(run.ppo.policy, self._training_env(env_kwargs), seed=run.seed, device=run.device, verbose=0,
                        **run.ppo.sb3_kwargs())
         eval_seed = run.seed + EVAL_SEED_OFFSET

@@ -33,7 +33,9 @@ METHOD_COLUMNS = {
     "exbal": {"exbal_w_norm", "exbal_iteration"},
     "twcirl": {"loss_mse", "twcirl_agent_trajectories", "twcirl_success_fraction"},
     "oracle": set(),
+    "frozen": set(),  # never updates; needs a source job: its end-to-end runs are in tests/test_transfer.py
 }
+NEEDS_A_SOURCE = {"frozen"}
 SMOKE_OVERRIDES = {"exbal": ["method.update_every=1024"], "twcirl": ["method.update_every=1024"]}
 
 
@@ -45,7 +47,7 @@ def test_every_registered_method_is_covered():
     assert set(METHOD_COLUMNS) == set(METHODS)
 
 
-@pytest.mark.parametrize("method", sorted(METHODS))
+@pytest.mark.parametrize("method", sorted(set(METHODS) - NEEDS_A_SOURCE))
 def test_smoke_run_writes_every_artifact_and_repeats_exactly(cli, method, tmp_path):
     overrides = [f"method={method}", *SMOKE_OVERRIDES.get(method, [])]
     run_dir, _ = cli(*overrides)

@@ -8,7 +8,7 @@ from irlbench.registry import METHODS
 from irlbench.envs import ENVS
 from irlbench.errors import ConfigError
 from irlbench.run import config_dir
-from tests.helpers import compose_run
+from tests.helpers import compose_run, method_overrides
 
 CONF = Path(config_dir())
 
@@ -23,8 +23,8 @@ def test_env_and_ppo_groups_match_registry():
 
 
 @pytest.mark.parametrize("name", sorted(METHODS))
-def test_every_method_composes_with_its_schema(name):
-    run = compose_run(f"method={name}")
+def test_every_method_composes_with_its_schema(name, tmp_path):
+    run = compose_run(f"method={name}", *method_overrides(name, tmp_path))
     assert isinstance(run.method, METHODS[name].config_class) and run.method.name == name
 
 

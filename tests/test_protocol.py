@@ -18,7 +18,7 @@ from irlbench.evaluation import Evaluator, expert_policy
 from irlbench.registry import METHODS
 from irlbench.rollouts import RolloutRecorder
 from irlbench.trainer import Job, RolloutEndHook, rounded_budget
-from tests.helpers import compose_run
+from tests.helpers import compose_run, method_overrides
 
 SMOKE_OVERRIDES = {name: ["method.update_every=1024"] for name in ("texb", "exbal", "twcirl")}
 
@@ -52,7 +52,8 @@ def uneven_budget_runs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("uneven")
     metrics = {}
     for name in sorted(METHODS):
-        run = compose_run(f"method={name}", *SMOKE_OVERRIDES.get(name, []), "experiment.total_timesteps=2500",
+        run = compose_run(f"method={name}", *SMOKE_OVERRIDES.get(name, []), *method_overrides(name, tmp),
+                          "experiment.total_timesteps=2500",
                           "experiment.eval_every=1500", f"demos.cache_dir={tmp / 'demos'}")
         summary = Job(run, tmp / name).execute()
         assert summary["status"] == "ok", summary["error"]
@@ -148,7 +149,8 @@ def test_saved_normalization_reproduces_the_final_evaluation(tmp_path):
 def test_a_method_sees_no_true_reward_unless_it_declares_it(tmp_path):
     assert {f.name for f in dataclasses.fields(MethodContext)} >= {"true_state_reward"}
     for name, method_class in METHODS.items():
-        job = Job(compose_run(f"method={name}", f"demos.cache_dir={tmp_path / 'demos'}"), tmp_path / name)
+        run = compose_run(f"method={name}", *method_overrides(name, tmp_path), f"demos.cache_dir={tmp_path / 'demos'}")
+        job = Job(run, tmp_path / name)
         job.setup()
         assert (job.method.context.true_state_reward is not None) == (name == "oracle"), name
         assert method_class.uses_true_reward == (name == "oracle")

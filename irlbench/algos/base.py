@@ -9,7 +9,9 @@ on the true reward, artifacts. A method never sees PPO or the true reward; it co
   r(s_t) of ``reward_module()``); ``venv`` yields raw observations;
 - ``on_rollout_end(rollout)``: at the end of every PPO rollout, before PPO's update on it: update
   the reward from the rollout's raw states and completed episodes; returns the statistics of that
-  update (columns of ``metrics.csv``), or ``{}`` if it made none.
+  update (columns of ``metrics.csv``), or ``{}`` if it made none;
+- ``summary_fields()`` (optional): facts about the method worth keeping with the result (e.g. where a
+  frozen reward comes from), stored in ``summary.json`` under ``method_details``.
 """
 
 from __future__ import annotations
@@ -71,6 +73,10 @@ class Method(ABC):
 
     def reward_env(self, venv: VecEnv) -> VecEnv:
         return RelabelRewardVecEnv(venv, numpy_reward(self.reward_module()))
+
+    def summary_fields(self) -> dict:
+        """JSON-serializable facts for ``summary.json["method_details"]``; none by default."""
+        return {}
 
 
 class UpdateSchedule:

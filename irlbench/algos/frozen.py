@@ -1,0 +1,118 @@
+"""Frozen: PPO on a reward learned earlier (a job's ``reward.pt``), never updated.
+
+The reward-transfer test of IRL (Fu et al. 2018): does a learned reward train a fresh agent?
+``method.reward`` names the source, a job folder or its ``reward.pt``; the source's
+``summary.json`` (in that folder, or beside the file) names its method, seed and env. The config
+check refuses a source of another env or one that does not take this env's observations, before
+any training. ``irlbench.transfer`` starts such jobs for every finished job of a sweep.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import torch
+from torch import nn
+
+from irlbench.algos.base import Method, MethodContext, TrainingStats
+from irlbench.config import MethodConfig, require
+from irlbench.errors import ConfigError
+from irlbench.rollouts import Rollout
+
+UNKNOWN = "unknown"
+
+
+@dataclass(frozen=True)
+class RewardSource:
+    """Where a frozen reward comes from: its ``reward.pt`` and, if found, the source job's summary."""
+
+    reward_path: Path
+    summary: dict | None
+
+    @classmethod
+    def locate(cls, reward: str) -> RewardSource:
+        """A job folder (its reward.pt) or a reward.pt file; a ConfigError if there is no reward file."""
+        path = Path(reward).expanduser().resolve()
+        reward_path = path / "reward.pt" if path.is_dir() else path
+        if not reward_path.is_file():
+            raise ConfigError(f"invalid config: method.reward must be a job folder with a reward.pt or a reward.pt "
+                              f"file (got {reward!r}: no such file {reward_path})")
+        summary_path = reward_path.parent / "summary.json"
+        summary = json.loads(summary_path.read_text()) if summary_path.is_file() else None
+        return cls(reward_path, summary)
+
+    def field(self, key: str):
+        return UNKNOWN if self.summary is None else self.summary.get(key, UNKNOWN)
+
+    def details(self) -> dict:
+        """What ``summary.json`` records of the source (``method_details.source``); unknown without its summary."""
+        return {"method": self.field("method"), "seed": self.field("seed"), "env": self.field("env"),
+                "experiment": self.field("experiment"), "config_hash": self.field("config_hash"),
+                "overrides": self.field("overrides") if self.summary is not None else [],
+                "path": str(self.reward_path.parent), "reward": str(self.reward_path)}
+
+    def load(self) -> torch.jit.ScriptModule:
+        return torch.jit.load(str(self.reward_path), map_location="cpu").eval()
+
+
+def observation_size(env_name: str, env_kwargs: dict) -> int:
+    from irlbench.envs import ENVS
+
+    env = gym.make(ENVS[env_name].gym_id, **env_kwargs)
+    try:
+        return int(env.observation_space.shape[0])
+    finally:
+        env.close()
+
+
+def check_takes_observations(reward: nn.Module, obs_dim: int, what: str) -> None:
+    """A probe batch of zeros [2, obs_dim] must give 2 rewards; else a one-line ConfigError."""
+    try:
+        with torch.inference_mode():
+            out = reward(torch.zeros(2, obs_dim, dtype=torch.float32))
+        problem = None if tuple(out.shape) == (2,) else f"output shape {tuple(out.shape)}, not (2,)"
+    except (RuntimeError, torch.jit.Error) as exc:  # e.g. a traced matmul of the wrong width
+        problem = str(exc).strip().splitlines()[-1]
+    if problem is not None:
+        raise ConfigError(f"invalid config: method.reward does not take {what}'s observations of size {obs_dim} "
+                          f"({problem})")
+
+
+@dataclass
+class FrozenConfig(MethodConfig):
+    name: str = "frozen"
+    reward: str | None = None  # the source: a job folder or a reward.pt; required
+
+    def __post_init__(self):
+        require(bool(self.reward), "method.reward", "a job folder or a reward.pt file", self.reward)
+
+    def check_against(self, run) -> None:
+        source = RewardSource.locate(self.reward)
+        source_env = source.field("env")
+        if source_env not in (UNKNOWN, run.env.name):
+            raise ConfigError(f"invalid config: method.reward comes from env {source_env}, not {run.env.name}")
+        check_takes_observations(source.load(), observation_size(run.env.name, dict(run.env.kwargs)),
+                                 f"env {run.env.name}")
+
+
+class Frozen(Method):
+    config_class = FrozenConfig
+
+    def __init__(self, config: FrozenConfig, context: MethodContext):
+        super().__init__(config, context)
+        self.source = RewardSource.locate(config.reward)
+        self.reward = self.source.load()
+        for parameter in self.reward.parameters():
+            parameter.requires_grad_(False)
+
+    def reward_module(self) -> nn.Module:
+        return self.reward
+
+    def on_rollout_end(self, rollout: Rollout) -> TrainingStats:
+        return {}  # frozen: no update, ever
+
+    def summary_fields(self) -> dict:
+        return {"source": self.source.details()}
