@@ -132,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"transfer: {source.summary['method']} seed {source.summary['seed']} ({source.job_dir}) "
                   f"-> {out / f'{label}_seed{seed}'}", flush=True)
     command = multirun_command(list(options), args.seeds, out, conf_dir, overrides)
-    return subprocess.run(command, env=os.environ).returncode
+    return subprocess.run(command, env=os.environ, check=False).returncode
 
 
 if __name__ == "__main__":

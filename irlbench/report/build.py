@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from irlbench.envs import ENVS
-from irlbench.report import plots, recovery, stats
+from irlbench.report import plots, recovery, retraining, stats
 from irlbench.report.collect import load_curves, load_jobs, ok_jobs
 from irlbench.report.paths import readable
 
@@ -40,6 +40,7 @@ class Tables:
     recovery_per_job: pd.DataFrame
     reward_recovery: pd.DataFrame
     landscape_jobs: pd.DataFrame  # per env with a landscape, the job per method its figure shows
+    retraining: pd.DataFrame  # reward transfer: frozen[<source>] jobs vs their sources (retraining.transfer_table)
     target: str  # the method whose probability of improvement over the others is reported
 
     @property
@@ -53,7 +54,8 @@ def compute_tables(jobs: pd.DataFrame, reps: int = stats.BOOTSTRAP_REPS, target:
     return Tables(jobs=jobs, final_performance=stats.final_performance(ok), aggregate=stats.aggregate_iqm(ok, reps),
                   probability_of_improvement=stats.probability_of_improvement(ok, target, reps=reps),
                   recovery_per_job=per_job, reward_recovery=recovery.recovery_summary(per_job),
-                  landscape_jobs=plots.landscape_jobs(ok), target=target)
+                  landscape_jobs=plots.landscape_jobs(ok), retraining=retraining.transfer_table(ok, reps),
+                  target=target)
 
 
 # -- generated summary ---------------------------------------------------------------------------
@@ -64,7 +66,8 @@ def _ci(row) -> str:
 def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
     rows = aggregate[aggregate["env"] == env]
     where = "over all envs" if env == stats.ALL_ENVS else f"on {env}"
-    learned = rows[rows["method"] != stats.REFERENCE_METHOD].sort_values("iqm_normalized_score", ascending=False)
+    learning = (rows["method"] != stats.REFERENCE_METHOD) & ~rows["method"].str.startswith(f"{retraining.FROZEN}[")
+    learned = rows[learning].sort_values("iqm_normalized_score", ascending=False)
     lines = []
     if len(learned):
         best = learned.iloc[0]
@@ -153,6 +156,7 @@ def summary_lines(tables: Tables) -> list[str]:
         lines.append(f"No probability of improvement: it needs finished jobs of {tables.target} "
                      "and of another method.")
     lines += _recovery_summary(tables.reward_recovery)
+    lines += retraining.summary_lines(tables.retraining)
     for job in problems.itertuples():
         error = " ".join(str(job.error).split())  # one bullet per job, even for a multi-line traceback
         lines.append(f"{job.status.capitalize()}: {job.method} on {job.env}, seed {job.seed}: {error}")
@@ -208,6 +212,36 @@ def _recovery_view(summary: pd.DataFrame) -> pd.DataFrame:
     for metric in ("pearson", "spearman", "epic"):
         view[metric] = [_pm(m, s) for m, s in zip(summary[f"{metric}_mean"], summary[f"{metric}_std"])]
     return view
+
+
+def _retraining_view(table: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame({"env": table["env"], "transfer": table["method"], "n": table["n_runs"],
+                         "IQM norm. score": table["iqm_normalized_score"],
+                         "95% CI": [_ci(r) for r in table.itertuples()], "source n": table["n_source_runs"],
+                         "IQM while learning": table["learning_iqm_normalized_score"],
+                         "95% CI while learning": [_ci_or_na(r.learning_ci_low, r.learning_ci_high)
+                                                   for r in table.itertuples()],
+                         "verdict": table["verdict"], "vs. while learning": table["versus_learning"]})
+
+
+def _ci_or_na(low, high) -> str:
+    return "n/a" if pd.isna(low) else f"[{low:.2f}, {high:.2f}]"
+
+
+def _retraining_section(tables: Tables, figures: dict) -> str:
+    intro = ("## 6. Retraining on the learned reward\n\nEach learned `reward.pt`, frozen, trains a fresh PPO agent "
+             "(new seed; the source's env, budget and PPO settings; `python -m irlbench.transfer`). "
+             f"`frozen[<source>]`: transfers of one source method's rewards; `{retraining.REFERENCE}` (the oracle's "
+             "reward.pt, the true state reward) is the reference. IQM of the transfer's final normalized score with "
+             "95% stratified-bootstrap CIs, beside the IQM its source jobs reached while learning. Rule: a reward "
+             f"transfers when the transfer CI lower bound is above 0 (n >= {retraining.MIN_RUNS}); compared with "
+             "while learning: below/above when the CIs do not overlap.")
+    if tables.retraining.empty:
+        return intro + "\n\n_(no transfer jobs among the input folders)_"
+    curves = "\n\n".join(f"![transfer learning curves {env}]({path})" for env, path in figures["transfer_curves"].items())
+    return (intro + "\n\n" + markdown_table(_retraining_view(tables.retraining))
+            + "\n\nTransfer learning curves: true return vs env steps, mean ± std over transfer jobs.\n\n"
+            + (curves or "_(no curves)_"))
 
 
 def _landscape_section(tables: Tables, figures: dict) -> str:
@@ -270,6 +304,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         + f"\n\n### Probability of improvement of {tables.target}\n\nP(X > Y) on normalized scores "
         "(Mann-Whitney U / (n_X n_Y), averaged over envs), 95% stratified-bootstrap CIs.\n\n"
         + markdown_table(_improvement_view(tables.probability_of_improvement)),
+        _retraining_section(tables, figures),
     ]
     return "\n\n".join(sections) + "\n"
 
@@ -290,18 +325,26 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     tables.reward_recovery.to_csv(staging / "reward_recovery_summary.csv", index=False)
     tables.aggregate.to_csv(staging / "aggregate.csv", index=False)
     tables.probability_of_improvement.to_csv(staging / "probability_of_improvement.csv", index=False)
-    figures = {"curves": {}, "landscapes": {}, "reps": reps}
+    tables.retraining.to_csv(staging / "retraining.csv", index=False)
+    figures = {"curves": {}, "transfer_curves": {}, "landscapes": {}, "reps": reps}
     ok = ok_jobs(tables.jobs)
-    curves = load_curves(ok)
-    for env, env_curves in curves.groupby("env", sort=True):
-        env_jobs = ok[ok["env"] == env]
-        plots.plot_learning_curves(env_curves, env_jobs["expert_return_mean"].mean(),
-                                   env_jobs["random_return_mean"].mean(), env, figure_dir / f"learning_curves_{env}")
-        figures["curves"][env] = f"figures/learning_curves_{env}.png"
+    figures["curves"] = _plot_curves(ok, figure_dir, "learning_curves")
+    figures["transfer_curves"] = _plot_curves(retraining.transfer_jobs(ok), figure_dir, "transfer_learning_curves")
     for env, panels in tables.landscape_jobs.groupby("env", sort=True):
         plots.plot_reward_landscapes(env, panels, figure_dir / f"reward_landscapes_{env}")
         figures["landscapes"][env] = f"figures/reward_landscapes_{env}.png"
     (staging / "report.md").write_text(render_markdown(tables, title, sweep_dirs, command, figures))
+
+
+def _plot_curves(jobs: pd.DataFrame, figure_dir: Path, prefix: str) -> dict[str, str]:
+    """Per env of ``jobs``: their learning curves as ``figures/<prefix>_<env>.png``; env -> that path."""
+    paths = {}
+    for env, env_curves in load_curves(jobs).groupby("env", sort=True):
+        env_jobs = jobs[jobs["env"] == env]
+        plots.plot_learning_curves(env_curves, env_jobs["expert_return_mean"].mean(),
+                                   env_jobs["random_return_mean"].mean(), env, figure_dir / f"{prefix}_{env}")
+        paths[env] = f"figures/{prefix}_{env}.png"
+    return paths
 
 
 def _check_replaceable(out_dir: Path) -> None:

@@ -18,8 +18,11 @@ from irlbench.report.paths import readable
 REFERENCE_KEYS = ("expert_return_mean", "expert_success_rate", "random_return_mean", "random_success_rate")
 SUMMARY_KEYS = ("method", "env", "seed", "experiment", "status", "error", "diverged_at_timestep", "timesteps_done",
                 "total_timesteps", "wall_time_s", "config_hash", "git_revision")
+SOURCE_COLUMNS = ("source", "source_config_hash", "source_path")  # frozen jobs: the job whose reward they train on
 JOB_COLUMNS = (*SUMMARY_KEYS, "algorithm", *REFERENCE_KEYS, "final_return", "final_return_std", "final_success_rate",
-               "path")
+               "path", *SOURCE_COLUMNS)
+FROZEN = "frozen"
+TRANSFER_KEYS = ("transfer", "method.reward")  # which source a frozen job trains on: its label says it instead
 IDENTITY_KEYS = ("method", "env", "seed", "experiment")  # what a job is, reported in their own columns
 SHORT_PREFIXES = ("method.", "demos.")  # shown without their group: texb[alpha=0.2]
 
@@ -44,18 +47,40 @@ def variant_label(method: str, overrides: list[str]) -> str:
     return method if not settings else f"{method}[{', '.join(f'{k}={v}' for k, v in settings)}]"
 
 
+def _key(override: str) -> str:
+    return override.split("=", 1)[0].lstrip("+~")
+
+
+def source_variant(source: dict) -> str:
+    """The variant label of a frozen job's source, from its ``summary.json["method_details"]["source"]``."""
+    return variant_label(str(source.get("method", "unknown")), source.get("overrides") or [])
+
+
+def frozen_label(source: str, overrides: list[str]) -> str:
+    """``frozen[<source variant>]`` (e.g. ``frozen[texb]``, ``frozen[texb[alpha=0.2]]``), plus the transfer job's
+    own result-changing settings: transfers of different sources' methods are never pooled."""
+    return variant_label(f"{FROZEN}[{source}]", [o for o in overrides if _key(o) not in TRANSFER_KEYS])
+
+
 def find_job_dirs(sweep_dirs: list[Path]) -> list[Path]:
     """Job folders (those holding a summary.json) anywhere below the sweep folders, each once."""
     found = {p.parent.resolve() for sweep in sweep_dirs for p in Path(sweep).glob("**/summary.json")}
     return sorted(found)
 
 
-def _job_row(job_dir: Path) -> dict:
+def job_row(job_dir: Path) -> dict:
     summary = json.loads((job_dir / "summary.json").read_text())
     reference = summary.get("reference") or {}
     final = summary.get("final") or {}
     row = {key: summary.get(key) for key in SUMMARY_KEYS}
-    row.update(algorithm=row["method"], method=variant_label(row["method"], summary.get("overrides") or []))
+    overrides = summary.get("overrides") or []
+    source = (summary.get("method_details") or {}).get("source")
+    row.update(algorithm=row["method"], method=variant_label(row["method"], overrides), source=None,
+               source_config_hash=None, source_path=None)
+    if source is not None:
+        row.update(source=source_variant(source), source_config_hash=source.get("config_hash"),
+                   source_path=source.get("path"))
+        row["method"] = frozen_label(row["source"], overrides)
     row.update({key: reference.get(key, math.nan) for key in REFERENCE_KEYS})
     row.update(final_return=final.get("eval_return_mean", math.nan),
                final_return_std=final.get("eval_return_std", math.nan),
@@ -65,8 +90,8 @@ def _job_row(job_dir: Path) -> dict:
 
 def load_jobs(sweep_dirs: list[Path]) -> pd.DataFrame:
     """One row per job, sorted by env, method, seed; columns ``JOB_COLUMNS``. ``method`` is the
-    variant label (see ``variant_label``), ``algorithm`` the registry name."""
-    rows = [_job_row(d) for d in find_job_dirs(sweep_dirs)]
+    variant label (see ``variant_label``; ``frozen_label`` for frozen jobs), ``algorithm`` the registry name."""
+    rows = [job_row(d) for d in find_job_dirs(sweep_dirs)]
     jobs = pd.DataFrame(rows, columns=list(JOB_COLUMNS))
     jobs = jobs.astype({"seed": int, "wall_time_s": float, **{key: float for key in REFERENCE_KEYS}})
     return jobs.sort_values(["env", "method", "seed", "path"], ignore_index=True)

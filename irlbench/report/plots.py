@@ -21,6 +21,8 @@ from irlbench.envs import ENVS, Landscape
 from irlbench.report.recovery import evaluate_reward, true_reward
 from irlbench.report.stats import REFERENCE_METHOD, sample_std
 
+REFERENCE_LABELS = (REFERENCE_METHOD, f"frozen[{REFERENCE_METHOD}]")  # PPO on the true reward (frozen: its state part)
+
 MAX_EXPERT_MARKERS = 2000  # enough to show where the expert goes without hiding the landscape
 COLORMAP = "viridis"
 
@@ -40,10 +42,10 @@ def save_figure(fig: Figure, stem: Path) -> list[Path]:
 
 
 def method_colors(methods: list[str]) -> dict[str, tuple]:
-    """A stable colour per method (sorted names), the oracle in black."""
-    learned = sorted(m for m in methods if m != REFERENCE_METHOD)
+    """A stable colour per method (sorted names), the oracle and its transfer in black."""
+    learned = sorted(m for m in methods if m not in REFERENCE_LABELS)
     colors = dict(zip(learned, sns.color_palette("colorblind", max(len(learned), 1))))
-    return {**colors, REFERENCE_METHOD: (0.0, 0.0, 0.0)}
+    return {**colors, **{label: (0.0, 0.0, 0.0) for label in REFERENCE_LABELS}}
 
 
 def mean_std_over_seeds(curves: pd.DataFrame, value: str = "eval_return_mean") -> pd.DataFrame:
@@ -83,7 +85,7 @@ def plot_learning_curves(curves: pd.DataFrame, expert_level: float, random_level
 
 def _draw_curves(ax, summary: pd.DataFrame, colors: dict, expert_level: float, random_level: float) -> None:
     for method, rows in summary.groupby("method", sort=True):
-        is_reference = method == REFERENCE_METHOD
+        is_reference = method in REFERENCE_LABELS
         ax.plot(rows["timesteps"], rows["mean"], color=colors[method], ls="--" if is_reference else "-",
                 lw=1.6, label=f"{method} (n={rows['n'].max()})")
         ax.fill_between(rows["timesteps"], rows["mean"] - rows["std"], rows["mean"] + rows["std"],
