@@ -102,11 +102,11 @@ def multirun_command(labels: list[str], seeds: list[int], out: Path, conf_dir: P
 
 
 def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
-    """Arguments, and the Hydra overrides (every ``key=value`` token, wherever it stands)."""
-    overrides = [arg for arg in argv if "=" in arg and not arg.startswith("-")]
+    """Arguments, and the Hydra overrides (every ``key=value`` or ``~key`` token, wherever it stands)."""
+    overrides = [arg for arg in argv if ("=" in arg and not arg.startswith("-")) or arg.startswith("~")]
     parser = argparse.ArgumentParser(prog="python -m irlbench.transfer",
                                      description="Train fresh PPO agents on the frozen rewards of a sweep's jobs.",
-                                     epilog="Any key=value argument is passed to the Hydra multirun.")
+                                     epilog="Any key=value (or ~key) argument is passed to the Hydra multirun.")
     parser.add_argument("sweep_dir", type=Path, help="the source sweep (searched for **/summary.json)")
     parser.add_argument("--seeds", type=int, nargs="+", default=list(DEFAULT_SEEDS),
                         help=f"PPO seeds of the transfer jobs (default: {' '.join(map(str, DEFAULT_SEEDS))})")
