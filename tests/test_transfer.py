@@ -19,7 +19,6 @@ from tests.conftest import REPO
 from tests.helpers import standalone_reward
 from tests.test_sweep import multirun, summaries
 
-
 NO_REPORT = "~hydra.callbacks.report"  # the sweeps' own reports are tested elsewhere; here they only cost time
 
 
@@ -27,7 +26,7 @@ def transfer(sweep: Path, out: Path, *extra: str) -> subprocess.CompletedProcess
     args = [sys.executable, "-m", "irlbench.transfer", str(sweep), "--out", str(out),
             f"demos.cache_dir={sweep.parent / 'demos'}", NO_REPORT, *extra]
     proc = subprocess.run(args, cwd=sweep.parent, capture_output=True, text=True,
-                          env={**os.environ, "PYTHONPATH": str(REPO)})
+                          env={**os.environ, "PYTHONPATH": str(REPO)}, check=False)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return proc
 
