@@ -1,0 +1,41 @@
+# irlbench: python -m irlbench.tune [group=option ...] [key=value ...]   (irlbench/tune/)
+# One Optuna study per env and method. The groups and their defaults are those of conf/config.yaml
+# (tests/test_tune.py checks they agree), plus the method's search space in tune.space. The schema
+# is irlbench.tune.schema.TuneRunConfig = RunConfig + tune, so irlbench.run never sees `tune`.
+defaults:
+  - tune_run_config                  # the typed schema (irlbench/tune/schema.py)
+  - method: texb                     # texb | gail | exbal | twcirl (each has conf/tune_space/<method>.yaml)
+  - env: pendulum
+  - ppo: ${env}                      # shared by every method: never tuned here
+  - experiment: quick                # each trial job's budget, the same for every method
+  - logger: csv
+  - tune_space@tune.space: ${method} # conf/tune_space/<method>.yaml
+  - _self_
+
+seed: 0                 # unused: trial jobs run on tune.seeds
+torch_threads: 1
+progress_bar: false
+resume: true            # a trial job whose summary.json says ok for the same config is not rerun (retries)
+sweep_name: tune-${tune.study_name}
+
+tune:
+  n_trials: 16          # trials that run to an end (a score, or a diverged/failed job), for every method alike
+  seeds: [100, 101]     # one job per seed per trial; never the report's seeds 0-4 (refused)
+  study_name: ${env.name}-${method.name}
+  storage: sqlite:///tuning/${tune.study_name}.db  # any Optuna RDB URL; processes sharing it share the study
+  output_dir: tuning/${tune.study_name}            # trial jobs: <output_dir>/trial<k>/seed<s>/
+  report_dir: reports/tuning/${tune.study_name}    # python -m irlbench.tune.export: the study summary
+  tuned_config_dir: null  # export writes <this>/method/tuned/<env>/<method>.yaml; null = the conf/ of irlbench.run
+  sampler_seed: 0       # TPE seed = sampler_seed + worker
+  worker: 0             # this process's index among those sharing the study (0, 1, ...): they sample apart
+  n_startup_trials: 6   # TPE's random trials before it models the objective
+  heartbeat_interval: 60  # s; a trial without a heartbeat for grace_period s was interrupted: retried
+  grace_period: 300
+  max_retry: 3
+
+hydra:
+  run:
+    dir: ${tune.output_dir}/logs/${now:%Y-%m-%d_%H-%M-%S-%f}
+  job:
+    name: tune          # the log file: <run dir>/tune.log
+    chdir: false
