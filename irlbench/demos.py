@@ -19,6 +19,7 @@ trajectory id ``n``; both are derived from the layout rather than stored.
 
 from __future__ import annotations
 
+import os
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -82,7 +83,7 @@ class Demonstrations:
     def save(self, path: str | Path) -> Path:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp.npz")
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp.npz")  # per process: tuning workers share a cache
         np.savez(
             tmp,
             format_version=FORMAT_VERSION,
