@@ -26,7 +26,7 @@ tune:
   output_dir: tuning/${tune.study_name}            # trial jobs: <output_dir>/trial<k>/seed<s>/
   report_dir: reports/tuning/${tune.study_name}    # python -m irlbench.tune.export: the study summary
   tuned_config_dir: null  # export writes <this>/method/tuned/<env>/<method>.yaml; null = the conf/ of irlbench.run
-  sampler_seed: 0       # TPE seed = sampler_seed + worker
+  sampler_seed: 0       # TPE seed: from sampler_seed, worker and the trials already in the study
   worker: 0             # this process's index among those sharing the study (0, 1, ...): they sample apart
   n_startup_trials: 6   # TPE's random trials before it models the objective
   heartbeat_interval: 60  # s; a trial without a heartbeat for grace_period s was interrupted: retried

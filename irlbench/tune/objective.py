@@ -58,6 +58,7 @@ class Objective:
         tune = self.tuning.tune
         study = trial.study
         claim_slot(study, trial, tune.n_trials)
+        trial.set_user_attr("worker", tune.worker)
         params = suggest(trial, tune.space)
         folder = trial_folder(study, trial, Path(tune.output_dir))
         scores = []

@@ -62,7 +62,7 @@ class TuneConfig:
     output_dir: str = MISSING  # trial jobs: <output_dir>/trial<k>/seed<s>/
     report_dir: str = MISSING  # export: the study summary
     tuned_config_dir: str | None = None  # export: writes <this>/method/tuned/...; None: the conf/ of irlbench.run
-    sampler_seed: int = 0  # TPE's seed is sampler_seed + worker
+    sampler_seed: int = 0  # TPE is seeded from (sampler_seed, worker, trials already in the study)
     worker: int = 0  # index of this process among those sharing the study (0, 1, ...), so they draw apart
     n_startup_trials: int = 6  # TPE's random trials before it models the objective
     heartbeat_interval: int = 60  # s between a running trial's heartbeats in the storage

@@ -16,9 +16,12 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import random
+import time
 import warnings
 from pathlib import Path
 
+import numpy as np
 import optuna
 import sqlalchemy
 from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
@@ -34,6 +37,7 @@ from irlbench.tune.space import trial_run_config
 log = logging.getLogger(__name__)
 SETTINGS = "settings"
 SQLITE_TIMEOUT_S = 60  # workers sharing one SQLite file wait for its lock this long
+STORAGE_ATTEMPTS = 5
 
 
 def study_settings(tuning: TuneRunConfig, command: str) -> dict:
@@ -57,20 +61,39 @@ def open_storage(tuning: TuneRunConfig) -> RDBStorage:
         if url.database:
             Path(url.database).expanduser().parent.mkdir(parents=True, exist_ok=True)
         engine_kwargs = {"connect_args": {"timeout": SQLITE_TIMEOUT_S}}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)  # heartbeat_interval
-        return RDBStorage(tune.storage, engine_kwargs=engine_kwargs, heartbeat_interval=tune.heartbeat_interval,
-                          grace_period=tune.grace_period,
-                          heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=tune.max_retry))
+    for attempt in range(STORAGE_ATTEMPTS):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)  # heartbeat, its retries
+                retry = RetryHeartbeatStaleTrialCallback(max_retry=tune.max_retry)
+                return RDBStorage(tune.storage, engine_kwargs=engine_kwargs, heartbeat_interval=tune.heartbeat_interval,
+                                  grace_period=tune.grace_period, heartbeat_stale_trial_callback=retry)
+        except (sqlalchemy.exc.OperationalError, sqlalchemy.exc.IntegrityError):
+            # Workers started at once on a new database race to create its tables ("table studies
+            # already exists"); a later attempt finds them made.
+            if attempt == STORAGE_ATTEMPTS - 1:
+                raise
+            time.sleep(0.5 + random.random())
+    raise AssertionError("unreachable")
+
+
+def sampler_seed(tune, n_existing_trials: int) -> int:
+    """TPE's seed: from tune.sampler_seed, the worker index and the trials the study already holds, so
+    that workers started together, and a process resuming a study, never replay one another's draws
+    (a resumed process seeded as the first would redraw the first trials' parameters)."""
+    return int(np.random.SeedSequence([tune.sampler_seed, tune.worker, n_existing_trials]).generate_state(1)[0])
 
 
 def open_study(tuning: TuneRunConfig, command: str) -> optuna.Study:
     """Create the study or join it (``load_if_exists``); refuse it if its settings differ."""
     tune = tuning.tune
-    sampler = optuna.samplers.TPESampler(seed=tune.sampler_seed + tune.worker, n_startup_trials=tune.n_startup_trials,
+    storage = open_storage(tuning)
+    existing = optuna.create_study(study_name=tune.study_name, storage=storage, direction="maximize",
+                                   load_if_exists=True)
+    sampler = optuna.samplers.TPESampler(seed=sampler_seed(tune, len(existing.trials)),
+                                         n_startup_trials=tune.n_startup_trials,
                                          constant_liar=True)  # running trials count as lies: workers spread out
-    study = optuna.create_study(study_name=tune.study_name, storage=open_storage(tuning), sampler=sampler,
-                                direction="maximize", load_if_exists=True)
+    study = optuna.load_study(study_name=tune.study_name, storage=storage, sampler=sampler)
     mine = study_settings(tuning, command)
     if SETTINGS not in study.user_attrs:
         study.set_user_attr(SETTINGS, mine)

@@ -1,0 +1,160 @@
+"""Studies: an interrupted study resumes with no trial lost or run twice, two workers share one study
+to exactly n_trials, failed jobs are FAIL trials (never scores), and the export is a Hydra option."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import optuna
+import pytest
+from hydra import compose, initialize_config_dir
+from optuna.trial import TrialState
+
+import irlbench.tune.objective as objective_module
+from irlbench.config import to_run_config
+from irlbench.run import config_dir
+from irlbench.tune.budget import JOB_STATUS, counts_in_budget
+from irlbench.tune.export import export
+from irlbench.tune.study import run_study
+from tests.conftest import REPO
+from tests.test_tune import compose_tune
+
+# A trial: one twcirl job of one PPO rollout (1,024 env steps) on one seed, 2 evaluation episodes (~2 s).
+TINY = ("method=twcirl", "experiment=smoke", "experiment.total_timesteps=1024", "experiment.eval_every=1024",
+        "experiment.n_eval_episodes=2", "method.update_every=1024")
+optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+
+def start_tune(tmp_path: Path, *overrides: str, worker: int = 0) -> subprocess.Popen:
+    args = [sys.executable, "-m", "irlbench.tune", *TINY, "tune.seeds=[100]", f"tune.storage=sqlite:///{tmp_path / 'study.db'}",
+            f"demos.cache_dir={tmp_path / 'demos'}", f"tune.worker={worker}", *overrides]
+    log = open(tmp_path / f"worker{worker}.log", "a")  # noqa: SIM115  (closed with the process)
+    return subprocess.Popen(args, cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT,
+                            env={**os.environ, "PYTHONPATH": str(REPO)})
+
+
+def finish(proc: subprocess.Popen, tmp_path: Path, worker: int = 0) -> None:
+    assert proc.wait(timeout=120) == 0, (tmp_path / f"worker{worker}.log").read_text()[-3000:]
+
+
+def load(tmp_path: Path, name: str = "pendulum-twcirl") -> optuna.Study:
+    return optuna.load_study(study_name=name, storage=f"sqlite:///{tmp_path / 'study.db'}")
+
+
+def _trials(tmp_path: Path) -> list:
+    try:
+        return load(tmp_path).trials
+    except Exception:  # noqa: BLE001  (the storage or study does not exist yet)
+        return []
+
+
+def test_an_interrupted_study_resumes_with_no_trial_lost_or_repeated(tmp_path):
+    settings = ("tune.n_trials=3", "tune.heartbeat_interval=1", "tune.grace_period=2")
+    proc = start_tune(tmp_path, *settings)
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and proc.poll() is None:  # kill it once trial 0 is done and trial 1 runs
+        states = {t.number: t.state for t in _trials(tmp_path)}
+        if states.get(0) == TrialState.COMPLETE and states.get(1) == TrialState.RUNNING:
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, "the study ended before it could be interrupted"
+    proc.kill()
+    proc.wait()
+    first = {t.number: t for t in load(tmp_path).trials}
+    assert first[1].state == TrialState.RUNNING  # what a killed process leaves behind
+    time.sleep(2.5)  # the grace period: trial 1's heartbeat is stale by now
+
+    finish(start_tune(tmp_path, *settings), tmp_path)
+    trials = load(tmp_path).trials
+    kept = trials[0]
+    assert (kept.state, kept.value, kept.datetime_complete) == (TrialState.COMPLETE, first[0].value,
+                                                               first[0].datetime_complete)
+    killed = trials[1]
+    assert killed.state == TrialState.FAIL and JOB_STATUS not in killed.user_attrs  # interrupted: not in the budget
+    retries = [t for t in trials if t.system_attrs.get("failed_trial") == 1]
+    assert len(retries) == 1 and retries[0].params == killed.params and retries[0].state == TrialState.COMPLETE
+    counted = [t for t in trials if counts_in_budget(t)]
+    assert len(counted) == 3 and all(t.state == TrialState.COMPLETE for t in counted)
+    assert not [t for t in trials if t.state in (TrialState.RUNNING, TrialState.WAITING)]
+    assert len({tuple(sorted(t.params.items())) for t in counted}) == 3  # three different configurations
+    # the retry reused its original's folder; every counted trial has its own finished job
+    folders = {t.number: tmp_path / "tuning" / "pendulum-twcirl" / f"trial{t.system_attrs.get('failed_trial', t.number)}"
+               for t in counted}
+    assert len(set(folders.values())) == 3 and all((f / "seed100" / "summary.json").is_file() for f in folders.values())
+
+
+def test_two_workers_share_one_study_and_stop_at_n_trials(tmp_path):
+    workers = [start_tune(tmp_path, "tune.n_trials=4", f"demos.cache_dir={tmp_path / f'demos{w}'}", worker=w)
+               for w in (0, 1)]
+    for w, proc in enumerate(workers):
+        finish(proc, tmp_path, w)
+    trials = load(tmp_path).trials
+    complete = [t for t in trials if t.state == TrialState.COMPLETE]
+    assert len(complete) == 4 and sum(counts_in_budget(t) for t in trials) == 4
+    assert len({tuple(sorted(t.params.items())) for t in complete}) == 4  # the workers sampled apart
+    others = [t for t in trials if t.state != TrialState.COMPLETE]  # at most surplus trials, which drew nothing
+    assert all(t.state == TrialState.PRUNED and t.user_attrs.get("surplus") and not t.params for t in others)
+
+
+class FakeJob:
+    """Stands in for irlbench.trainer.Job: a diverged job where method.alpha > 0.05, else a return growing
+    with alpha (expert -100, random -1100: normalized score = alpha * 10)."""
+
+    def __init__(self, run, out_dir, overrides=None):
+        self.run = run
+
+    def execute(self) -> dict:
+        alpha = self.run.method.alpha
+        if alpha > 0.05:
+            return {"status": "diverged", "error": "non-finite TW-CIRL reward loss at timestep 1024"}
+        return {"status": "ok", "final": {"eval_return_mean": -1100 + 10_000 * alpha},
+                "reference": {"expert_return_mean": -100.0, "random_return_mean": -1100.0}}
+
+
+@pytest.fixture(scope="module")
+def fake_study(tmp_path_factory):
+    """A study of 8 trials in this process, on FakeJob (no training)."""
+    folder = tmp_path_factory.mktemp("fake_study")
+    tuning = compose_tune(*TINY, "tune.n_trials=8", "tune.n_startup_trials=8", "tune.seeds=[100,101]",
+                          f"tune.storage=sqlite:///{folder / 'study.db'}", f"tune.output_dir={folder / 'trials'}")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(objective_module, "Job", FakeJob)
+        return run_study(tuning, overrides=list(TINY), command="python -m irlbench.tune (test)"), tuning
+
+
+def test_diverged_jobs_are_failed_trials_and_scores_are_mean_normalized(fake_study):
+    study, _ = fake_study
+    assert len(study.trials) == 8 and all(counts_in_budget(t) for t in study.trials)
+    for t in study.trials:
+        alpha = t.params["method.alpha"]
+        if alpha > 0.05:
+            assert t.state == TrialState.FAIL and t.value is None
+            assert t.user_attrs[JOB_STATUS] == "diverged" and "non-finite" in t.user_attrs["job_error"]
+            assert t.user_attrs["job_seed"] == 100  # the first seed's job: the trial stops there
+        else:
+            assert t.state == TrialState.COMPLETE and t.value == pytest.approx(10 * alpha)
+            assert t.user_attrs["score_seed100"] == t.user_attrs["score_seed101"] == pytest.approx(t.value)
+    assert {t.state for t in study.trials} == {TrialState.FAIL, TrialState.COMPLETE}  # TPE's seed 0 draws both
+
+
+def test_the_export_is_a_method_option_that_composes(fake_study, tmp_path):
+    study, tuning = fake_study
+    tuned, summary = export(study, tuning.tune.storage, tmp_path / "conf", tmp_path / "report")
+    assert tuned == tmp_path / "conf" / "method" / "tuned" / "pendulum" / "twcirl.yaml"
+    text = tuned.read_text()
+    assert "defaults:\n  - twcirl_config\n  - _self_\n" in text and study.study_name in text and "git " in text
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        cfg = compose("config", overrides=["method=tuned/pendulum/twcirl", f"hydra.searchpath=[file://{tmp_path}/conf]",
+                                           "experiment=smoke"])
+    method = to_run_config(cfg).method
+    best = study.best_trial.params
+    assert type(method).__name__ == "TwcirlConfig"
+    assert {f"method.{k}": getattr(method, k) for k in tuning.tune.space} == best
+    assert method.update_every == 1024  # the study's own (non-default) base value, kept
+    report = summary.read_text()
+    assert f"{study.best_value:.4f}" in report and "python -m irlbench.tune (test)" in report
+    assert (summary.parent / "trials.csv").is_file() and (summary.parent / "param_importances.png").is_file()
