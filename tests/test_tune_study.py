@@ -88,14 +88,15 @@ def test_an_interrupted_study_resumes_with_no_trial_lost_or_repeated(tmp_path):
 
 
 def test_two_workers_share_one_study_and_stop_at_n_trials(tmp_path):
-    workers = [start_tune(tmp_path, "tune.n_trials=4", f"demos.cache_dir={tmp_path / f'demos{w}'}", worker=w)
+    # n_trials odd: workers that run in step both ask for the last trial at once, and only one may have it
+    workers = [start_tune(tmp_path, "tune.n_trials=3", f"demos.cache_dir={tmp_path / f'demos{w}'}", worker=w)
                for w in (0, 1)]
     for w, proc in enumerate(workers):
         finish(proc, tmp_path, w)
     trials = load(tmp_path).trials
     complete = [t for t in trials if t.state == TrialState.COMPLETE]
-    assert len(complete) == 4 and sum(counts_in_budget(t) for t in trials) == 4
-    assert len({tuple(sorted(t.params.items())) for t in complete}) == 4  # the workers sampled apart
+    assert len(complete) == 3 and sum(counts_in_budget(t) for t in trials) == 3
+    assert len({tuple(sorted(t.params.items())) for t in complete}) == 3  # the workers sampled apart
     others = [t for t in trials if t.state != TrialState.COMPLETE]  # at most surplus trials, which drew nothing
     assert all(t.state == TrialState.PRUNED and t.user_attrs.get("surplus") and not t.params for t in others)
 
