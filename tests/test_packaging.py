@@ -16,6 +16,8 @@ def test_installed_wheel_finds_its_config(tmp_path):
     with zipfile.ZipFile(wheel) as archive:
         names = archive.namelist()
         assert "irlbench/conf/config.yaml" in names and "irlbench/conf/method/texb.yaml" in names
+        assert "irlbench/tune/__main__.py" in names and "irlbench/conf/tune.yaml" in names
+        assert "irlbench/conf/tune_space/gail.yaml" in names
         archive.extractall(site)
     proc = subprocess.run([sys.executable, "-m", "irlbench.run", "--cfg", "job", "method=gail"], cwd=tmp_path,
                           capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(site)})
