@@ -112,7 +112,8 @@ def run_study(tuning: TuneRunConfig, overrides: list[str], command: str) -> optu
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         optuna.storages.fail_stale_trials(study)  # queue the retries of trials interrupted since the last run
     if budget_full(study, n_trials):
-        log.info("study %s: its %d trials are taken (%s); nothing to run", study.study_name, n_trials, slots(study))
+        log.info("study %s: its %d trials are taken (%s); nothing to run (a trial left running by a dead process "
+                 "is retried by a run after tune.grace_period)", study.study_name, n_trials, slots(study))
         return study
     study.optimize(Objective(tuning, overrides), n_trials=None, catch=(TrialJobFailed,),
                    callbacks=[StopWhenBudgetFull(n_trials)], gc_after_trial=True)
