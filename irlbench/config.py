@@ -9,9 +9,10 @@ Method schemas live with their method (``irlbench/algos/<name>.py``); this modul
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, Optional
+from typing import Any
 
 from omegaconf import MISSING, DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from irlbench.errors import ConfigError
 
@@ -34,7 +35,7 @@ class EnvConfig:
     """The task: a key of ``irlbench.envs.ENVS`` (which holds its gym id and horizon) and its options."""
 
     name: str = MISSING
-    kwargs: Dict[str, Any] = field(default_factory=dict)  # passed to gymnasium.make, checked by the env
+    kwargs: dict[str, Any] = field(default_factory=dict)  # passed to gymnasium.make, checked by the env
 
     def __post_init__(self):
         from irlbench.envs import ENVS
@@ -61,7 +62,7 @@ class PPOConfig:
     max_grad_norm: float = 0.5
     use_sde: bool = False
     sde_sample_freq: int = -1
-    policy_kwargs: Dict[str, Any] = field(default_factory=dict)
+    policy_kwargs: dict[str, Any] = field(default_factory=dict)
     # SB3's VecNormalize. Only the policy sees normalized observations; every method learns from and
     # pays rewards on raw ones. A reward normalization applies to whatever reward a method pays.
     normalize_observations: bool = False
@@ -106,7 +107,7 @@ class ExperimentConfig:
 class DemosConfig:
     n_trajectories: int = 10  # expert trajectories given to every method
     cache_dir: str = "~/.cache/irlbench/demos"  # recorded once per (env, n_trajectories, seed)
-    path: Optional[str] = None  # use this .npz instead of the scripted expert
+    path: str | None = None  # use this .npz instead of the scripted expert
 
     def __post_init__(self):
         require(self.n_trajectories >= 1, "demos.n_trajectories", ">= 1", self.n_trajectories)
@@ -115,8 +116,8 @@ class DemosConfig:
 @dataclass
 class WandbConfig:
     project: str = "irlbench"
-    entity: Optional[str] = None
-    group: Optional[str] = None  # defaults to the sweep's folder name
+    entity: str | None = None
+    group: str | None = None  # defaults to the sweep's folder name
     mode: str = "offline"  # "online" needs an account; offline runs sync later with `wandb sync`
 
     def __post_init__(self):
@@ -139,7 +140,7 @@ class MethodConfig:
 
     name: str = MISSING
 
-    def check_against(self, run: "RunConfig") -> None:
+    def check_against(self, run: RunConfig) -> None:
         """Rules that involve other groups (budgets, demo counts); none by default."""
 
 
@@ -153,7 +154,7 @@ class PeriodicRewardConfig(MethodConfig):
     def __post_init__(self):
         require(self.update_every >= 1, "method.update_every", ">= 1", self.update_every)
 
-    def check_against(self, run: "RunConfig") -> None:
+    def check_against(self, run: RunConfig) -> None:
         require(self.update_every <= run.experiment.total_timesteps, "method.update_every",
                 f"<= experiment.total_timesteps ({run.experiment.total_timesteps})", self.update_every)
 
@@ -191,5 +192,5 @@ def to_run_config(cfg: DictConfig) -> RunConfig:
         return OmegaConf.to_object(cfg)
     except ConfigError:
         raise
-    except Exception as exc:  # OmegaConf's type errors: keep the first line, it names the key
+    except OmegaConfBaseException as exc:  # OmegaConf's type errors: keep the first line, it names the key
         raise ConfigError(f"invalid config: {str(exc).splitlines()[0]}") from None

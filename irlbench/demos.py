@@ -97,7 +97,7 @@ class Demonstrations:
         return path
 
     @classmethod
-    def load(cls, path: str | Path, env: gym.Env | None = None) -> "Demonstrations":
+    def load(cls, path: str | Path, env: gym.Env | None = None) -> Demonstrations:
         """Load and check a file; with ``env``, also check it matches the env's spaces."""
         path = Path(path)
         if not path.is_file():

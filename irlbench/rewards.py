@@ -8,14 +8,13 @@ mistaken for the next episode's first state (which SB3's auto-reset returns in i
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import torch
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from torch import nn
-
 
 
 class RewardModel(nn.Module):
@@ -40,7 +39,7 @@ class RewardModel(nn.Module):
         self.head = nn.Linear(width, 1)
 
     @classmethod
-    def for_states(cls, states: np.ndarray, hidden_size: int = 128, n_hidden: int = 2) -> "RewardModel":
+    def for_states(cls, states: np.ndarray, hidden_size: int = 128, n_hidden: int = 2) -> RewardModel:
         return cls(states.shape[1], hidden_size, n_hidden, states.mean(0), states.std(0))
 
     def encode(self, obs: torch.Tensor) -> torch.Tensor:

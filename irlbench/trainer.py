@@ -48,7 +48,7 @@ from irlbench.config import RESULT_NEUTRAL_KEYS, RunConfig
 from irlbench.demos import Demonstrations, load_or_record
 from irlbench.envs import ENVS
 from irlbench.errors import DivergenceError, InputError
-from irlbench.evaluation import PROTOCOL_VERSION, Evaluator, EvalResult, expert_policy, random_policy, sb3_policy
+from irlbench.evaluation import PROTOCOL_VERSION, EvalResult, Evaluator, expert_policy, random_policy, sb3_policy
 from irlbench.metrics_log import MetricsLog
 from irlbench.registry import METHODS
 from irlbench.rewards import export_torchscript

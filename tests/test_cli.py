@@ -64,7 +64,7 @@ def test_smoke_run_writes_every_artifact_and_repeats_exactly(cli, method, tmp_pa
     assert METHOD_COLUMNS[method] <= set(metrics.columns)
     assert all(metrics[column].notna().any() for column in METHOD_COLUMNS[method])  # the reward did update
     proc = subprocess.run([sys.executable, "-c", STANDALONE_LOAD, str(run_dir / "reward.pt"), "3"],
-                          capture_output=True, text=True, cwd=tmp_path, env={**os.environ, "PYTHONPATH": ""})
+                          check=False, capture_output=True, text=True, cwd=tmp_path, env={**os.environ, "PYTHONPATH": ""})
     assert proc.returncode == 0, proc.stderr
     # the same config again, in-process this time (the CLI adds nothing to determinism)
     Job(compose_run(*overrides, f"demos.cache_dir={tmp_path / 'demos'}"), tmp_path / "again").execute()
@@ -90,7 +90,7 @@ def test_exported_reward_equals_the_trained_model(cli):
 
 
 def test_resume_skips_a_finished_job(cli, tmp_path):
-    run_dir, _ = cli("method=oracle", "hydra.run.dir=" + str(tmp_path / "fixed"))
+    cli("method=oracle", "hydra.run.dir=" + str(tmp_path / "fixed"))
     before = (tmp_path / "fixed" / "summary.json").read_text()
     _, proc = cli("method=oracle", "hydra.run.dir=" + str(tmp_path / "fixed"))
     assert "already finished" in proc.stdout + proc.stderr
@@ -98,7 +98,7 @@ def test_resume_skips_a_finished_job(cli, tmp_path):
 
 
 def test_non_finite_loss_is_recorded_as_diverged(tmp_path, monkeypatch):
-    import irlbench.algos.texb as texb
+    from irlbench.algos import texb
 
     monkeypatch.setattr(texb, "temporal_loss", lambda *args: torch.tensor(float("nan")))
     run = compose_run("method=texb", f"demos.cache_dir={tmp_path / 'demos'}")
@@ -119,7 +119,7 @@ def test_wandb_logger_runs_offline_without_an_account(cli, monkeypatch):
 
 
 def test_non_finite_learned_reward_during_rollouts_is_recorded_as_diverged(tmp_path, monkeypatch):
-    import irlbench.algos.base as base
+    from irlbench.algos import base
 
     def nan_reward(model):
         return lambda obs: np.full(len(obs), np.nan, dtype=np.float32)
@@ -166,7 +166,7 @@ def test_an_unexpected_failure_keeps_its_traceback(cli):
 
 
 def test_a_failure_in_logger_start_up_still_leaves_a_summary(tmp_path, monkeypatch):
-    import irlbench.trainer as trainer
+    from irlbench import trainer
 
     def broken_logger(*args, **kwargs):
         raise ConnectionError("wandb unreachable")

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from irlbench.registry import METHODS
 from irlbench.envs import ENVS
 from irlbench.errors import ConfigError
+from irlbench.registry import METHODS
 from irlbench.run import config_dir
 from tests.helpers import compose_run, method_overrides
 

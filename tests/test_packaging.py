@@ -20,10 +20,10 @@ def test_installed_wheel_finds_its_config(tmp_path):
         assert "irlbench/conf/tune_space/gail.yaml" in names
         archive.extractall(site)
     proc = subprocess.run([sys.executable, "-m", "irlbench.run", "--cfg", "job", "method=gail"], cwd=tmp_path,
-                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(site)})
+                          check=False, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(site)})
     assert proc.returncode == 0, proc.stderr
     assert "name: gail" in proc.stdout and "n_disc_updates_per_round" in proc.stdout
     code = "import irlbench.run as r; print(r.config_dir())"
-    where = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+    where = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, check=False, capture_output=True, text=True,
                            env={**os.environ, "PYTHONPATH": str(site)}).stdout.strip()
     assert where == str(site / "irlbench" / "conf")

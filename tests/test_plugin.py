@@ -28,7 +28,7 @@ def run_from_outside(target, tmp_path, *overrides):
     args = [sys.executable, "-m", "irlbench.run", "experiment=smoke", "progress_bar=false",
             f"hydra.run.dir={tmp_path / 'run'}", f"demos.cache_dir={tmp_path / 'demos'}",
             "hydra.searchpath=[pkg://expert_distance.conf]", *overrides]
-    return subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, env=env)
+    return subprocess.run(args, cwd=tmp_path, check=False, capture_output=True, text=True, env=env)
 
 
 def test_an_installed_plugin_method_runs_end_to_end(installed_example, tmp_path):

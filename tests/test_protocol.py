@@ -100,8 +100,13 @@ def test_methods_receive_the_rollout_before_ppo_updates_on_it(tmp_path, name):
     job = Job(compose_run(f"method={name}", f"demos.cache_dir={tmp_path / 'demos'}"), tmp_path / "job")
     job.setup()
     spy = SpyMethod(job.method)
-    updates_seen = []
-    spy._update = (lambda update: lambda r: updates_seen.append(job.ppo._n_updates) or update(r))(spy._update)
+    updates_seen, update = [], spy._update
+
+    def update_noting_ppo_updates(rollout):
+        updates_seen.append(job.ppo._n_updates)
+        return update(rollout)
+
+    spy._update = update_noting_ppo_updates
     job.ppo.learn(2048, callback=RolloutEndHook(job))
     assert [r.num_timesteps for r in spy.rollouts] == [1024, 2048]
     assert updates_seen == [0, job.ppo.n_epochs]  # before PPO's update on each rollout (SB3 counts epochs)

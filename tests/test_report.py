@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import REPO
 from omegaconf import OmegaConf
 
-from conftest import REPO
 from irlbench.report import ReportError, build_report
 from irlbench.report.build import markdown_table
 from irlbench.report.hydra_callback import BuildReport
@@ -103,7 +103,7 @@ def sweep(tmp_path_factory) -> Path:
     # conftest's run_cli puts overrides before any flag, and Hydra wants -m first: same call, -m first.
     args = [sys.executable, "-m", "irlbench.run", "-m", "method=texb,oracle", "seed=0,1", "experiment=smoke",
             "progress_bar=false", f"hydra.sweep.dir={root / 'sweep'}", f"demos.cache_dir={root / 'demos'}"]
-    proc = subprocess.run(args, cwd=root, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
+    proc = subprocess.run(args, cwd=root, check=False, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
     assert proc.returncode == 0, proc.stderr
     return root / "sweep"
 
@@ -115,7 +115,7 @@ def _read(out: Path, name: str) -> pd.DataFrame:
 def test_report_cli_on_a_real_sweep(sweep, tmp_path):
     out = tmp_path / "report"
     args = [sys.executable, "-m", "irlbench.report", str(sweep), "--out", str(out), "--reps", str(REPS)]
-    proc = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
+    proc = subprocess.run(args, cwd=tmp_path, check=False, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
     assert proc.returncode == 0, proc.stderr
     for name in ("report.md", "jobs.csv", "final_performance.csv", "reward_recovery.csv", "aggregate.csv",
                  "figures/learning_curves_pendulum.png", "figures/learning_curves_pendulum.pdf",

@@ -18,7 +18,6 @@ from imitation.algorithms.adversarial.gail import RewardNetFromDiscriminatorLogi
 from imitation.rewards.reward_nets import BasicRewardNet
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from irlbench.rollouts import Episode
 from irlbench.algos.exbal import feature_expectations, projection_step
 from irlbench.algos.gail import ObservationReward
 from irlbench.algos.texb import TemporalPairSampler, separation_loss, temporal_loss
@@ -26,6 +25,7 @@ from irlbench.algos.twcirl import labelled, time_weights
 from irlbench.demos import Demonstrations
 from irlbench.report.stats import iqm, normalized_score, probability_of_improvement
 from irlbench.rewards import RelabelRewardVecEnv
+from irlbench.rollouts import Episode
 
 
 def demonstrations(observations) -> Demonstrations:

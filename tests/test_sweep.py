@@ -5,14 +5,13 @@ import os
 import subprocess
 import sys
 
-
 from tests.conftest import REPO
 
 
 def multirun(*overrides: str, sweep_dir, cwd) -> subprocess.CompletedProcess:
     args = [sys.executable, "-m", "irlbench.run", "-m", "experiment=smoke", f"hydra.sweep.dir={sweep_dir}",
             f"demos.cache_dir={sweep_dir.parent / 'demos'}", *overrides]
-    proc = subprocess.run(args, cwd=cwd, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
+    proc = subprocess.run(args, cwd=cwd, check=False, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
     assert proc.returncode == 0, proc.stderr[-3000:]
     return proc
 

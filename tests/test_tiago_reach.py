@@ -7,17 +7,17 @@ _LOCAL_MENAGERIE = pathlib.Path(__file__).resolve().parents[2] / "shared" / "men
 if _LOCAL_MENAGERIE.is_dir():  # machines without internet carry a local copy of the model
     os.environ.setdefault("MENAGERIE_ROOT", str(_LOCAL_MENAGERIE))
 
-import gymnasium as gym  # noqa: E402
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import torch  # noqa: E402
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+import torch
 
-from irlbench.errors import ConfigError  # noqa: E402
-from tests.conftest import read_summary  # noqa: E402
-from irlbench.envs import tiago_reach  # noqa: E402
-from irlbench.envs import ENVS  # noqa: E402
-from irlbench.envs.tiago_reach import (  # noqa: E402
+from irlbench.envs import (
+    ENVS,
+    tiago_reach,
+)
+from irlbench.envs.tiago_reach import (
     TARGET_POS_HIGH,
     TARGET_POS_LOW,
     TiagoModelUnavailableError,
@@ -26,6 +26,8 @@ from irlbench.envs.tiago_reach import (  # noqa: E402
     check_options,
     tiago_state_reward,
 )
+from irlbench.errors import ConfigError
+from tests.conftest import read_summary
 
 HORIZON = ENVS["tiago_reach"].horizon
 
@@ -92,7 +94,7 @@ def _rollout(env, seed, steps=10):
     trajectory = [obs]
     rng = np.random.default_rng(seed)
     for _ in range(steps):
-        obs, reward, *_ = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+        obs, *_ = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
         trajectory.append(obs)
     return np.stack(trajectory)
 

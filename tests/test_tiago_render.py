@@ -10,12 +10,12 @@ _LOCAL_MENAGERIE = pathlib.Path(__file__).resolve().parents[2] / "shared" / "men
 if _LOCAL_MENAGERIE.is_dir():
     os.environ.setdefault("MENAGERIE_ROOT", str(_LOCAL_MENAGERIE))
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import gymnasium as gym
+import numpy as np
+import pytest
 
-from irlbench.envs.tiago_reach import TiagoReachEnv, TiagoReachExpert  # noqa: E402
-from irlbench.envs.tiago_render import render_frames  # noqa: E402
+from irlbench.envs.tiago_reach import TiagoReachEnv, TiagoReachExpert
+from irlbench.envs.tiago_render import render_frames
 
 
 def test_render_frames_every_k_steps_or_skip():

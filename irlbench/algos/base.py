@@ -17,9 +17,10 @@ on the true reward, artifacts. A method never sees PPO or the true reward; it co
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, ClassVar, Optional
+from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -47,7 +48,7 @@ class MethodContext:
     rollout_size: int  # env steps per PPO rollout (n_envs * n_steps)
     out_dir: Path  # the job's staging folder, for a method's own files
     seed: int
-    true_state_reward: Optional[Callable[[torch.Tensor], torch.Tensor]] = None
+    true_state_reward: Callable[[torch.Tensor], torch.Tensor] | None = None
 
     @property
     def obs_dim(self) -> int:

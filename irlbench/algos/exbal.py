@@ -29,7 +29,6 @@ first update w = 0, so pi_0 is PPO's untrained policy, as Abbeel & Ng start from
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 import torch
@@ -111,7 +110,7 @@ class ExpertFeatureReward(nn.Module):
 class ExbalConfig(PeriodicRewardConfig):
     name: str = "exbal"
     center_stride: int = 20  # Delta: every Delta-th expert state is a feature centre
-    sigma: Optional[float] = None  # Gaussian width (standardized units); None: median centre distance
+    sigma: float | None = None  # Gaussian width (standardized units); None: median centre distance
     gamma: float = 0.99  # discount of the feature expectations
     discount: str = "reverse"  # reverse: gamma^(T-1-t), forward: gamma^t (ablation)
     epsilon: float = 1.0  # stop updating w once t = ||mu_E - mu_bar|| <= epsilon

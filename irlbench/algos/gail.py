@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import gymnasium as gym
 import numpy as np
@@ -48,7 +47,7 @@ DISC_STATS = {"disc_loss": "loss_disc", "disc_acc": "disc_acc", "disc_acc_expert
 @dataclass
 class GailConfig(MethodConfig):
     name: str = "gail"
-    demo_batch_size: Optional[int] = None  # expert transitions per discriminator step; None: min(1024, all)
+    demo_batch_size: int | None = None  # expert transitions per discriminator step; None: min(1024, all)
     n_disc_updates_per_round: int = 8  # discriminator steps after each PPO rollout
     disc_learning_rate: float = 1.0e-3  # Adam
     use_action: bool = False  # False: D(s); True: D(s, a)

@@ -10,8 +10,8 @@ Modules are imported lazily so that Pendulum runs never import MuJoCo.
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import gymnasium as gym
 import numpy as np

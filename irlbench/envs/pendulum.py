@@ -83,7 +83,7 @@ class PendulumExpert:
         self.energy_gain, self.catch_angle, self.kp, self.kd = energy_gain, catch_angle, kp, kd
 
     @classmethod
-    def for_env(cls, env: gym.Env) -> "PendulumExpert":
+    def for_env(cls, env: gym.Env) -> PendulumExpert:
         return cls()
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:

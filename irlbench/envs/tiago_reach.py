@@ -310,7 +310,7 @@ def check_options(kwargs: dict) -> None:
 class TiagoReachEnv(gym.Env):
     """Reach a 6-D end-effector pose with the TIAGo++ right arm (see the module docstring)."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}  # noqa: RUF012 (gymnasium's class attribute)
 
     def __init__(
         self,

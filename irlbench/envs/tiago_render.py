@@ -6,7 +6,7 @@ Headless Linux: ``MUJOCO_GL=egl`` with the Debian packages libegl1, libgl1 and l
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
