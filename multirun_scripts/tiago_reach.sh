@@ -1,14 +1,11 @@
 #!/usr/bin/env bash
-# TIAGo++ reach: 4 methods + oracle x 2 seeds at 150k env steps, the largest sweep this 2-core machine
-# afforded (see README), plus TEXB with 100 instead of 10 demonstrations (seed 0), then one report.
-# More seeds/steps: SEEDS=0,1,2,3,4 STEPS=500000 multirun_scripts/tiago_reach.sh
+# TIAGo++ reach, the paper's Figure 5: 4 methods + oracle x 5 seeds at the TIAGo budget B (experiment=tiago,
+# 409,600 env steps), then the report. About 10-11 min per job on a core of its own (docs/tiago_reach.md):
+# 25 jobs two at a time take about 2.3 h on a 2-core machine. Re-running resumes (finished jobs are skipped);
+# archive what finished with multirun_scripts/archive_sweep.sh before a session ends.
 # Offline, set MENAGERIE_ROOT to a local mujoco-menagerie tree.
 set -euo pipefail
-budget=(env=tiago_reach experiment=paper experiment.total_timesteps="${STEPS:-150000}" experiment.eval_every=15000)
-python -m irlbench.run -m "${budget[@]}" sweep_name=tiago_reach-paper seed="${SEEDS:-0,1}" \
-  method="${METHODS:-texb,oracle,gail,exbal,twcirl}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
-python -m irlbench.run -m "${budget[@]}" sweep_name=tiago_reach-demos seed=0 method=texb demos.n_trajectories=100 "$@"
+python -m irlbench.run -m env=tiago_reach experiment=tiago sweep_name=tiago_reach-paper seed="${SEEDS:-0,1,2,3,4}" \
+  method="${METHODS:-texb,gail,exbal,twcirl,oracle}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-paper reports/data/tiago_reach-paper
-bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-demos reports/data/tiago_reach-demos
-python -m irlbench.report reports/data/tiago_reach-paper reports/data/tiago_reach-demos --out reports/tiago_reach \
-  --name tiago_reach
+python -m irlbench.report reports/data/tiago_reach-paper --out reports/tiago_reach --name tiago_reach

@@ -93,11 +93,15 @@ def test_settings_that_cannot_change_a_result_are_listed_once():
 
 
 def test_config_imports_no_method():
-    import subprocess
-    import sys
+    """The registry sits atop the imports: config.py (schemas) imports no method, not even lazily."""
+    import ast
 
-    code = "import sys, irlbench.config; assert 'irlbench.algos' not in sys.modules, sorted(sys.modules)"
-    subprocess.run([sys.executable, "-c", code], check=True)
+    import irlbench.config
+
+    tree = ast.parse(Path(irlbench.config.__file__).read_text())
+    imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+    imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
+    assert not {m for m in imported if m and m.startswith(("irlbench.algos", "irlbench.registry"))}
 
 
 def test_the_env_registry_is_the_one_source_of_gym_id_and_horizon():

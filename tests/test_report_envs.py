@@ -76,7 +76,7 @@ def test_tiago_coverage_box_comes_from_the_task_bounds():
     assert (low[0:3] < box_centre).all() and (box_centre < high[0:3]).all()
 
 
-def test_tiago_coverage_velocity_bounds_use_the_model_timestep():
+def test_tiago_coverage_velocity_bounds_use_the_control_step():
     import gymnasium as gym
 
     from irlbench.envs import tiago_reach as tiago
@@ -85,7 +85,9 @@ def test_tiago_coverage_velocity_bounds_use_the_model_timestep():
         env = gym.make(ENVS["tiago_reach"].gym_id).unwrapped
     except tiago.TiagoModelUnavailableError:
         pytest.skip("no TIAGo model")
-    assert env.model.opt.timestep == pytest.approx(tiago.PHYSICS_TIMESTEP)
+    assert env.control_dt == tiago.CONTROL_DT
+    _, high = tiago.tiago_coverage_bounds()
+    assert high[6] == pytest.approx(env.max_pos_step / env.control_dt)  # 0.02 m / 0.04 s = 0.5 m/s
     obs, _ = env.reset(seed=0)  # the EE starts inside the coverage box
     low, high = tiago.tiago_coverage_bounds()
     assert (obs >= low).all() and (obs <= high).all()
@@ -113,7 +115,7 @@ def toy_landscape() -> Landscape:
 
 def toy_env(name: str, landscape: bool) -> EnvInfo:
     return EnvInfo(name=name, gym_id=f"irlbench-test/{name}-v0", entry_point="unused:unused", horizon=10,
-                   expert_class="unused:unused", state_reward_fn=f"{__name__}:toy_state_reward",
+                   expert_class="unused:unused", options_check="unused:unused", state_reward_fn=f"{__name__}:toy_state_reward",
                    coverage_fn=f"{__name__}:toy_coverage", coverage_description_ref=f"{__name__}:TOY_COVERAGE_DESCRIPTION",
                    landscape_fn=f"{__name__}:toy_landscape" if landscape else None)
 

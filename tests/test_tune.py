@@ -18,7 +18,7 @@ from irlbench.tune.space import check_space, trial_run_config
 from tests.helpers import compose_run
 
 CONF = Path(config_dir())
-TUNED_METHODS = sorted(set(METHODS) - {"oracle"})  # the oracle learns no reward: nothing to tune
+TUNED_METHODS = sorted(set(METHODS) - {"oracle", "frozen"})  # both learn no reward: nothing to tune
 RUN_GROUPS = ("method", "env", "ppo", "experiment", "logger")
 
 

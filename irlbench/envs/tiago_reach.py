@@ -509,7 +509,6 @@ class TiagoReachExpert:
 # - ee linear / angular velocity: +-max_pos_step / control_dt and +-max_rot_step / control_dt per axis,
 #   the fastest one action can ask for (0.5 m/s and 2.5 rad/s).
 COVERAGE_EE_MARGIN = 0.05  # m
-PHYSICS_TIMESTEP = 0.002  # s: the pal_tiago_dual scene's timestep (a test checks it against the model)
 
 
 def _env_default(name: str) -> float:
@@ -520,7 +519,7 @@ def _env_default(name: str) -> float:
 
 def tiago_coverage_bounds() -> tuple[np.ndarray, np.ndarray]:
     """(low, high) [OBS_DIM] of the coverage box described above."""
-    rot, control_dt = _env_default("target_rot_range"), PHYSICS_TIMESTEP * _env_default("n_substeps")
+    rot, control_dt = _env_default("target_rot_range"), CONTROL_DT
     lin_vel, ang_vel = _env_default("max_pos_step") / control_dt, _env_default("max_rot_step") / control_dt
     high = np.concatenate([TARGET_POS_HIGH + COVERAGE_EE_MARGIN, np.full(3, rot), np.full(3, lin_vel),
                            np.full(3, ang_vel), TARGET_POS_HIGH, np.full(3, rot)])
