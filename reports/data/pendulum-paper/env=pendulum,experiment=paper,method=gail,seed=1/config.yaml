@@ -8,7 +8,6 @@ method:
   n_hidden: 2
 env:
   name: pendulum
-  gym_id: irlbench/Pendulum-v1
   kwargs: {}
 ppo:
   policy: MlpPolicy
@@ -26,6 +25,9 @@ ppo:
   use_sde: true
   sde_sample_freq: 4
   policy_kwargs: {}
+  normalize_observations: false
+  normalize_rewards: false
+  clip_observations: 10.0
 experiment:
   name: paper
   total_timesteps: 200704

@@ -2,7 +2,6 @@ method:
   name: oracle
 env:
   name: pendulum
-  gym_id: irlbench/Pendulum-v1
   kwargs: {}
 ppo:
   policy: MlpPolicy
@@ -20,6 +19,9 @@ ppo:
   use_sde: true
   sde_sample_freq: 4
   policy_kwargs: {}
+  normalize_observations: false
+  normalize_rewards: false
+  clip_observations: 10.0
 experiment:
   name: paper
   total_timesteps: 200704

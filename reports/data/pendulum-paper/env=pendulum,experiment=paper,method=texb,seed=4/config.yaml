@@ -1,11 +1,11 @@
 method:
   name: texb
+  update_every: 4096
   alpha: 0.05
   margin: 0.05
   lambda_cross: 1.0
   temporal_weight: 1.0
   delta: 0.1
-  update_every: 4096
   updates_per_round: 20
   batch_size: 256
   learning_rate: 0.0003
@@ -14,7 +14,6 @@ method:
   n_hidden: 2
 env:
   name: pendulum
-  gym_id: irlbench/Pendulum-v1
   kwargs: {}
 ppo:
   policy: MlpPolicy
@@ -32,6 +31,9 @@ ppo:
   use_sde: true
   sde_sample_freq: 4
   policy_kwargs: {}
+  normalize_observations: false
+  normalize_rewards: false
+  clip_observations: 10.0
 experiment:
   name: paper
   total_timesteps: 200704

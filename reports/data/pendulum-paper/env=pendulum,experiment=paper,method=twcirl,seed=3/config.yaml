@@ -1,8 +1,8 @@
 method:
   name: twcirl
+  update_every: 4096
   alpha: 0.02
   max_trajectories: 100
-  update_every: 4096
   updates_per_round: 50
   batch_size: 256
   learning_rate: 0.001
@@ -10,7 +10,6 @@ method:
   n_hidden: 2
 env:
   name: pendulum
-  gym_id: irlbench/Pendulum-v1
   kwargs: {}
 ppo:
   policy: MlpPolicy
@@ -28,6 +27,9 @@ ppo:
   use_sde: true
   sde_sample_freq: 4
   policy_kwargs: {}
+  normalize_observations: false
+  normalize_rewards: false
+  clip_observations: 10.0
 experiment:
   name: paper
   total_timesteps: 200704
