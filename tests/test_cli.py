@@ -48,9 +48,11 @@ def test_every_registered_method_is_covered():
 
 
 @pytest.mark.parametrize("method", sorted(set(METHODS) - NEEDS_A_SOURCE))
-def test_smoke_run_writes_every_artifact_and_repeats_exactly(cli, method, tmp_path):
-    overrides = [f"method={method}", *SMOKE_OVERRIDES.get(method, [])]
-    run_dir, _ = cli(*overrides)
+def test_smoke_run_writes_every_artifact_and_repeats_exactly(method, tmp_path):
+    # In-process: the CLI path of every method is covered by tests/test_sweep.py's five-method sweep.
+    overrides = [f"method={method}", *SMOKE_OVERRIDES.get(method, []), f"demos.cache_dir={tmp_path / 'demos'}"]
+    run_dir = tmp_path / "run"
+    Job(compose_run(*overrides), run_dir).execute()
     summary = read_summary(run_dir)
     assert summary["status"] == "ok", summary["error"]
     assert (summary["method"], summary["env"], summary["seed"]) == (method, "pendulum", 0)
@@ -66,15 +68,15 @@ def test_smoke_run_writes_every_artifact_and_repeats_exactly(cli, method, tmp_pa
     proc = subprocess.run([sys.executable, "-c", STANDALONE_LOAD, str(run_dir / "reward.pt"), "3"],
                           check=False, capture_output=True, text=True, cwd=tmp_path, env={**os.environ, "PYTHONPATH": ""})
     assert proc.returncode == 0, proc.stderr
-    # the same config again, in-process this time (the CLI adds nothing to determinism)
-    Job(compose_run(*overrides, f"demos.cache_dir={tmp_path / 'demos'}"), tmp_path / "again").execute()
+    Job(compose_run(*overrides), tmp_path / "again").execute()  # the same config again: the same numbers
     pd.testing.assert_frame_equal(metrics, metrics_without_time(tmp_path / "again"))
 
 
-def test_another_seed_gives_other_results(cli):
-    first, _ = cli("method=oracle", "seed=3")
-    second, _ = cli("method=oracle", "seed=4")
-    assert not metrics_without_time(first).equals(metrics_without_time(second))
+def test_another_seed_gives_other_results(tmp_path):
+    for seed in (3, 4):
+        Job(compose_run("method=oracle", f"seed={seed}", f"demos.cache_dir={tmp_path / 'demos'}"),
+            tmp_path / f"seed{seed}").execute()
+    assert not metrics_without_time(tmp_path / "seed3").equals(metrics_without_time(tmp_path / "seed4"))
 
 
 def test_exported_reward_equals_the_trained_model(cli):

@@ -20,18 +20,6 @@ def summaries(sweep_dir) -> list[dict]:
     return [json.loads(p.read_text()) for p in sorted(sweep_dir.glob("**/summary.json"))]
 
 
-def test_joblib_sweep_runs_in_parallel_and_ends_with_its_report(tmp_path):
-    sweep = tmp_path / "sweep"
-    multirun("hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2", "method=texb,oracle", "seed=0,1",
-             sweep_dir=sweep, cwd=tmp_path)
-    done = summaries(sweep)
-    assert sorted((s["method"], s["seed"]) for s in done) == [("oracle", 0), ("oracle", 1), ("texb", 0), ("texb", 1)]
-    assert all(s["status"] == "ok" for s in done)
-    report = (sweep / "report" / "report.md").read_text()
-    assert "texb" in report and "oracle" in report
-    assert (sweep / "report" / "final_performance.csv").is_file()
-
-
 def test_submitit_local_launcher_runs_a_job(tmp_path):
     sweep = tmp_path / "sweep"
     multirun("hydra/launcher=submitit_local", "method=oracle", "seed=0", sweep_dir=sweep, cwd=tmp_path)
@@ -55,11 +43,15 @@ def test_a_failed_job_neither_stops_the_sweep_nor_the_report_and_reruns_resume(t
     assert finished.read_text() == before  # the finished job was kept, not redone
 
 
-def test_all_five_methods_in_one_sweep_write_every_artifact(tmp_path):
+def test_all_five_methods_in_one_parallel_sweep_write_every_artifact_and_its_report(tmp_path):
     from irlbench.trainer import ARTIFACTS
 
     sweep = tmp_path / "sweep"
-    multirun("method=texb,gail,exbal,twcirl,oracle", "env=pendulum", "seed=0", sweep_dir=sweep, cwd=tmp_path)
+    multirun("hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2", "method=texb,gail,exbal,twcirl,oracle",
+             "env=pendulum", "seed=0", sweep_dir=sweep, cwd=tmp_path)
+    report = (sweep / "report" / "report.md").read_text()
+    assert all(name in report for name in ("texb", "gail", "exbal", "twcirl", "oracle"))
+    assert (sweep / "report" / "final_performance.csv").is_file()
     done = {s["method"]: s for s in summaries(sweep)}
     assert sorted(done) == ["exbal", "gail", "oracle", "texb", "twcirl"]
     assert all(s["status"] == "ok" for s in done.values())
