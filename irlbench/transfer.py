@@ -1,14 +1,16 @@
-"""``python -m irlbench.transfer <sweep_dir> [--seeds 100 ...] [--out DIR] [Hydra overrides]``
+"""``python -m irlbench.transfer <sweep_dir> [--seed-offsets 100 ...] [--out DIR] [Hydra overrides]``
 
-Reward transfer: for every finished (status ok) job of a sweep and every transfer seed, one job of
+Reward transfer: for every finished (status ok) job of a sweep and every seed offset, one job of
 the ``frozen`` method that trains a fresh PPO agent on the source's ``reward.pt``, with the source's
 env, env kwargs, experiment budget and PPO settings (read from its ``config.yaml`` and
 ``summary.json``, never from folder names). The jobs run as one Hydra multirun (joblib by default,
 as ``irlbench.run -m``) into their own sweep folder, ``multirun/<source sweep>-transfer``.
 
 Each source becomes an option of a generated config group ``transfer`` (``<out>/.transfer_conf/``,
-rewritten on every call), so the sweep is ``+transfer=<labels> seed=<seeds>`` and each job's
-folder is ``<label>_seed<seed>``, label = ``<source variant>_src<source seed>``: stable, so a rerun
+rewritten on every call), one per (source, offset), so the sweep is ``+transfer=<options>`` and each
+job's folder is its option, ``<label>_seed<seed>``, label = ``<source variant>_src<source seed>``, with
+the PPO seed = source seed + offset: transfers of different sources never share a PPO seed (the five
+oracle sources, whose reward.pt is the same true reward, give five runs, not one). Stable, so a rerun
 skips finished jobs (same folder, same config hash). Oracle sources are included: their reward.pt
 is the env's true state reward, the transfer's reference.
 """
@@ -30,7 +32,7 @@ import yaml
 
 from irlbench.report.collect import find_job_dirs, variant_label
 
-DEFAULT_SEEDS = (100,)  # disjoint from the sources' seeds (0-4 in the published sweeps)
+DEFAULT_SEED_OFFSETS = (100,)  # PPO seed = source seed + offset: 100-104 for sources 0-4, disjoint from them
 CONF_FOLDER = ".transfer_conf"
 GROUP = "transfer"
 FROZEN = "frozen"
@@ -72,33 +74,43 @@ def labelled(sources: list[Source]) -> dict[str, Source]:
             for source in sorted(sources, key=lambda s: (s.label, str(s.job_dir)))}
 
 
-def option_yaml(source: Source) -> str:
-    """The config group option of one source: the frozen method on its reward, its env, budget and PPO."""
+def option_yaml(source: Source, seed: int) -> str:
+    """The config group option of one transfer job: the frozen method on the source's reward, its env,
+    budget and PPO, and the job's PPO seed."""
     config = source.config
     defaults = [{"override /method": FROZEN}, {"override /env": config["env"]["name"]},
                 {"override /experiment": config["experiment"]["name"]}, "_self_"]
     body = {"defaults": defaults, "method": {"reward": str(source.job_dir)},
             "env": {"kwargs": config["env"].get("kwargs") or {}}, "experiment": config["experiment"],
-            "ppo": config["ppo"]}
+            "ppo": config["ppo"], "seed": seed}
     return (f"# @package _global_\n# Reward transfer of {source.job_dir} (written by python -m irlbench.transfer)\n"
             + yaml.safe_dump(body, sort_keys=False))
 
 
-def write_group(options: dict[str, Source], out: Path) -> Path:
-    """Writes ``<out>/.transfer_conf/transfer/<label>.yaml`` for each source; returns the search-path folder."""
+def transfer_jobs(options: dict[str, Source], offsets: list[int]) -> dict[str, tuple[Source, int]]:
+    """``<label>_seed<seed>`` -> (source, PPO seed = source seed + offset), one per source and offset."""
+    jobs = {}
+    for label, source in options.items():
+        for offset in offsets:
+            seed = int(source.summary["seed"]) + offset
+            jobs[f"{label}_seed{seed}"] = (source, seed)
+    return jobs
+
+
+def write_group(jobs: dict[str, tuple[Source, int]], out: Path) -> Path:
+    """Writes ``<out>/.transfer_conf/transfer/<job>.yaml`` for each transfer job; returns the search-path folder."""
     conf_dir = out / CONF_FOLDER
     shutil.rmtree(conf_dir, ignore_errors=True)  # no option of a source that is gone
     (conf_dir / GROUP).mkdir(parents=True)
-    for label, source in options.items():
-        (conf_dir / GROUP / f"{label}.yaml").write_text(option_yaml(source))
+    for name, (source, seed) in jobs.items():
+        (conf_dir / GROUP / f"{name}.yaml").write_text(option_yaml(source, seed))
     return conf_dir
 
 
-def multirun_command(labels: list[str], seeds: list[int], out: Path, conf_dir: Path, overrides: list[str]) -> list[str]:
+def multirun_command(names: list[str], out: Path, conf_dir: Path, overrides: list[str]) -> list[str]:
     return [sys.executable, "-m", "irlbench.run", "-m", f"hydra.searchpath=['file://{conf_dir}']",
-            f"+{GROUP}={','.join(labels)}", f"seed={','.join(map(str, seeds))}", f"sweep_name={out.name}",
-            f"hydra.sweep.dir='{out}'", f"hydra.sweep.subdir='${{hydra.runtime.choices.{GROUP}}}_seed${{seed}}'",
-            *overrides]
+            f"+{GROUP}={','.join(names)}", f"sweep_name={out.name}",
+            f"hydra.sweep.dir='{out}'", f"hydra.sweep.subdir='${{hydra.runtime.choices.{GROUP}}}'", *overrides]
 
 
 def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
@@ -108,8 +120,9 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
                                      description="Train fresh PPO agents on the frozen rewards of a sweep's jobs.",
                                      epilog="Any key=value (or ~key) argument is passed to the Hydra multirun.")
     parser.add_argument("sweep_dir", type=Path, help="the source sweep (searched for **/summary.json)")
-    parser.add_argument("--seeds", type=int, nargs="+", default=list(DEFAULT_SEEDS),
-                        help=f"PPO seeds of the transfer jobs (default: {' '.join(map(str, DEFAULT_SEEDS))})")
+    parser.add_argument("--seed-offsets", type=int, nargs="+", default=list(DEFAULT_SEED_OFFSETS),
+                        help="PPO seed of a transfer job = its source's seed + offset; one job per offset "
+                             f"(default: {' '.join(map(str, DEFAULT_SEED_OFFSETS))})")
     parser.add_argument("--out", type=Path, help="transfer sweep folder (default: multirun/<sweep name>-transfer)")
     args = parser.parse_args([arg for arg in argv if arg not in overrides])
     return args, overrides
@@ -126,12 +139,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"irlbench.transfer: no finished job with a reward.pt below {sweep_dir}", file=sys.stderr)
         return 2
     out = (args.out or Path("multirun") / f"{sweep_dir.name}-transfer").resolve()
-    conf_dir = write_group(options, out)
-    for label, source in options.items():
-        for seed in args.seeds:
-            print(f"transfer: {source.summary['method']} seed {source.summary['seed']} ({source.job_dir}) "
-                  f"-> {out / f'{label}_seed{seed}'}", flush=True)
-    command = multirun_command(list(options), args.seeds, out, conf_dir, overrides)
+    jobs = transfer_jobs(options, args.seed_offsets)
+    conf_dir = write_group(jobs, out)
+    for name, (source, _) in jobs.items():
+        print(f"transfer: {source.summary['method']} seed {source.summary['seed']} ({source.job_dir}) -> {out / name}",
+              flush=True)
+    command = multirun_command(list(jobs), out, conf_dir, overrides)
     return subprocess.run(command, env=os.environ, check=False).returncode
 
 

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Reward transfer of the published Pendulum sweep: every finished job's reward.pt, frozen, trains a fresh PPO agent
-# (seed 100; the source's env, budget and PPO settings), oracle included as the reference; then the report over the
+# (PPO seed = source seed + 100; the source's env, budget and PPO settings), oracle included as the reference; then the report over the
 # sources and their transfers. Needs multirun/pendulum-paper (multirun_scripts/pendulum.sh).
-# SEEDS="100 101" for more transfer seeds. Re-running resumes: finished transfer jobs are skipped.
+# OFFSETS="100 200" for two transfers per source. Re-running resumes: finished transfer jobs are skipped.
 set -euo pipefail
 N_JOBS=${N_JOBS:-2}
-# shellcheck disable=SC2086  # SEEDS is a list of seeds
-python -m irlbench.transfer multirun/pendulum-paper --seeds ${SEEDS:-100} hydra.launcher.n_jobs="$N_JOBS" "$@"
+# shellcheck disable=SC2086  # OFFSETS is a list of seed offsets
+python -m irlbench.transfer multirun/pendulum-paper --seed-offsets ${OFFSETS:-100} hydra.launcher.n_jobs="$N_JOBS" "$@"
 bash multirun_scripts/archive_sweep.sh multirun/pendulum-paper-transfer reports/data/pendulum-paper-transfer
 python -m irlbench.report reports/data/pendulum-paper reports/data/pendulum-paper-transfer --out reports/pendulum

@@ -55,17 +55,19 @@ def _trials(tmp_path: Path) -> list:
 def test_an_interrupted_study_resumes_with_no_trial_lost_or_repeated(tmp_path):
     settings = ("tune.n_trials=3", "tune.heartbeat_interval=1", "tune.grace_period=2")
     proc = start_tune(tmp_path, *settings)
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and proc.poll() is None:  # kill it once trial 0 is done and trial 1 runs
+    deadline, running = time.monotonic() + 90, []
+    while time.monotonic() < deadline and proc.poll() is None:  # kill it once trial 0 is done and a later one runs
         states = {t.number: t.state for t in _trials(tmp_path)}
-        if states.get(0) == TrialState.COMPLETE and states.get(1) == TrialState.RUNNING:
+        running = [n for n, state in states.items() if n > 0 and state == TrialState.RUNNING]
+        if states.get(0) == TrialState.COMPLETE and running:
             break
-        time.sleep(0.2)
+        time.sleep(0.05)
     assert proc.poll() is None, "the study ended before it could be interrupted"
     proc.kill()
     proc.wait()
     first = {t.number: t for t in load(tmp_path).trials}
-    assert first[1].state == TrialState.RUNNING  # what a killed process leaves behind
+    interrupted = running[0]  # trial 1, or 2 when trial 1 was over before a poll saw it running
+    assert first[interrupted].state == TrialState.RUNNING  # what a killed process leaves behind
     time.sleep(2.5)  # the grace period: trial 1's heartbeat is stale by now
 
     finish(start_tune(tmp_path, *settings), tmp_path)
@@ -73,9 +75,9 @@ def test_an_interrupted_study_resumes_with_no_trial_lost_or_repeated(tmp_path):
     kept = trials[0]
     assert (kept.state, kept.value, kept.datetime_complete) == (TrialState.COMPLETE, first[0].value,
                                                                first[0].datetime_complete)
-    killed = trials[1]
+    killed = trials[interrupted]
     assert killed.state == TrialState.FAIL and JOB_STATUS not in killed.user_attrs  # interrupted: not in the budget
-    retries = [t for t in trials if t.system_attrs.get("failed_trial") == 1]
+    retries = [t for t in trials if t.system_attrs.get("failed_trial") == interrupted]
     assert len(retries) == 1 and retries[0].params == killed.params and retries[0].state == TrialState.COMPLETE
     counted = [t for t in trials if counts_in_budget(t)]
     assert len(counted) == 3 and all(t.state == TrialState.COMPLETE for t in counted)
