@@ -52,10 +52,10 @@ class RolloutRecorder(VecEnvWrapper):
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()
-        states = self._last_obs
-        self._states.append(states.copy())
+        states = self._last_obs.copy()  # one copy per step; the episodes' rows are views of it
+        self._states.append(states)
         for i, (done, info) in enumerate(zip(dones, infos)):
-            self._partial[i].append(states[i].copy())
+            self._partial[i].append(states[i])
             if done:
                 self._completed.append(Episode(np.stack(self._partial[i]), bool(info.get("is_success", False))))
                 self._partial[i] = []

@@ -9,6 +9,9 @@ from hydra import compose, initialize_config_dir
 from irlbench.config import RunConfig, to_run_config
 from irlbench.run import config_dir
 
+# Methods whose reward updates every 4096 env steps by default: update every rollout within smoke budgets.
+SMOKE_OVERRIDES = {name: ["method.update_every=1024"] for name in ("texb", "exbal", "twcirl")}
+
 
 def compose_run(*overrides: str) -> RunConfig:
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):

@@ -13,7 +13,7 @@ import torch
 from irlbench.registry import METHODS
 from irlbench.trainer import ARTIFACTS, Job
 from tests.conftest import read_summary
-from tests.helpers import compose_run
+from tests.helpers import SMOKE_OVERRIDES, compose_run
 
 STANDALONE_LOAD = """
 import sys
@@ -26,7 +26,7 @@ print(out.tolist())
 """
 
 
-# Columns each method adds to metrics.csv, and overrides so that its reward updates within smoke budgets.
+# Columns each method adds to metrics.csv (its reward updates within smoke budgets: SMOKE_OVERRIDES).
 METHOD_COLUMNS = {
     "texb": {"loss_temporal", "loss_separation", "loss_total"},
     "gail": {"loss_disc", "disc_acc", "disc_acc_expert", "disc_acc_gen"},
@@ -36,7 +36,6 @@ METHOD_COLUMNS = {
     "frozen": set(),  # never updates; needs a source job: its end-to-end runs are in tests/test_transfer.py
 }
 NEEDS_A_SOURCE = {"frozen"}
-SMOKE_OVERRIDES = {"exbal": ["method.update_every=1024"], "twcirl": ["method.update_every=1024"]}
 
 
 def metrics_without_time(run_dir) -> pd.DataFrame:

@@ -18,9 +18,7 @@ from irlbench.evaluation import Evaluator, expert_policy
 from irlbench.registry import METHODS
 from irlbench.rollouts import RolloutRecorder
 from irlbench.trainer import Job, RolloutEndHook, rounded_budget
-from tests.helpers import compose_run, method_overrides
-
-SMOKE_OVERRIDES = {name: ["method.update_every=1024"] for name in ("texb", "exbal", "twcirl")}
+from tests.helpers import SMOKE_OVERRIDES, compose_run, method_overrides
 
 
 def test_every_evaluation_runs_the_same_episodes():

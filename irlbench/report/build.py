@@ -77,7 +77,7 @@ def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
         if len(learned) > 1:
             second = learned.iloc[1]
             overlap = best.ci_low <= second.ci_high
-            comparison = ("too few runs to compare intervals with" if min(best.n_runs, second.n_runs) < MIN_RUNS
+            comparison = ("too few runs to compare intervals with" if min(best.n_runs, second.n_runs) < stats.MIN_RUNS
                           else f"its CI {'overlaps' if overlap else 'does not overlap'} that of")
             line += (f"; {comparison} the runner-up "
                      f"{second.method} ({second.iqm_normalized_score:.2f}, CI {_ci(second)}, n={second.n_runs})")
@@ -85,23 +85,23 @@ def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
     for ref in rows[rows["method"] == stats.REFERENCE_METHOD].itertuples():
         lines.append(f"The oracle (PPO on the true reward) reaches {ref.iqm_normalized_score:.2f} "
                      f"(CI {_ci(ref)}, n={ref.n_runs}) {where}.")
-    enough = rows[rows["n_runs"] >= MIN_RUNS]
+    enough = rows[rows["n_runs"] >= stats.MIN_RUNS]
     clear = enough[enough["ci_low"] > 0]["method"].tolist()
     unclear = enough[enough["ci_low"] <= 0]["method"].tolist()
-    too_few = rows[rows["n_runs"] < MIN_RUNS]["method"].tolist()
+    too_few = rows[rows["n_runs"] < stats.MIN_RUNS]["method"].tolist()
     if clear:
         lines.append(f"Clearly above random {where} (CI lower bound > 0): {', '.join(clear)}.")
     if unclear:
         lines.append(f"Not clearly above random {where} (CI reaches 0 or below): {', '.join(unclear)}.")
     if too_few:
-        lines.append(f"No verdict {where} for {', '.join(too_few)}: fewer than {MIN_RUNS} runs.")
+        lines.append(f"No verdict {where} for {', '.join(too_few)}: fewer than {stats.MIN_RUNS} runs.")
     return lines
 
 
 def _improvement_summary(poi: pd.DataFrame) -> list[str]:
     lines = []
     for row in poi.itertuples():
-        verdict = (f"no verdict (fewer than {MIN_RUNS} runs)" if min(row.n_runs, row.n_runs_over) < MIN_RUNS
+        verdict = (f"no verdict (fewer than {stats.MIN_RUNS} runs)" if min(row.n_runs, row.n_runs_over) < stats.MIN_RUNS
                    else "likely better" if row.ci_low > 0.5 else "likely worse" if row.ci_high < 0.5
                    else "inconclusive (CI contains 0.5)")
         reference = ", the reference" if row.over_is_reference else ""
@@ -123,7 +123,6 @@ def _recovery_summary(reward_recovery: pd.DataFrame) -> list[str]:
 
 
 FEW_RUNS = 5  # below this many seeds per cell, bootstrap intervals understate the uncertainty
-MIN_RUNS = 3  # below this, the summary states no verdict: a bootstrap of 1-2 runs has a degenerate CI
 
 
 def _data_warnings(jobs: pd.DataFrame) -> list[str]:
@@ -242,7 +241,7 @@ def _retraining_section(tables: Tables, figures: dict) -> str:
              f"`frozen[<source>]`: transfers of one source method's rewards; `{retraining.REFERENCE}` (the oracle's "
              "reward.pt, the true state reward) is the reference. IQM of the transfer's final normalized score with "
              "95% stratified-bootstrap CIs, beside the IQM its source jobs reached while learning. Rule: a reward "
-             f"transfers when the transfer CI lower bound is above 0 (n >= {retraining.MIN_RUNS}); compared with "
+             f"transfers when the transfer CI lower bound is above 0 (n >= {stats.MIN_RUNS}); compared with "
              "while learning: below/above when the CIs do not overlap.")
     if tables.retraining.empty:
         return intro + "\n\n_(no transfer jobs among the input folders)_"

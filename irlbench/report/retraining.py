@@ -4,7 +4,7 @@ learning it. The oracle's transfer, ``frozen[oracle]``, is PPO on the true state
 
 Verdict rule (``verdict``): a reward *transfers* when the transfer IQM normalized score's 95% CI lower
 bound is above 0 (fresh agents clearly beat the random policy), and *does not transfer* otherwise;
-no verdict with fewer than ``MIN_RUNS`` transfer runs. Against the score while learning: *below* /
+no verdict with fewer than ``stats.MIN_RUNS`` transfer runs. Against the score while learning: *below* /
 *above* when the two CIs do not overlap, else *like while learning*.
 """
 
@@ -17,7 +17,6 @@ import pandas as pd
 from irlbench.report import stats
 from irlbench.report.collect import FROZEN, job_row
 
-MIN_RUNS = 3  # as the main summary: a bootstrap of 1-2 runs has a degenerate CI
 REFERENCE = f"{FROZEN}[{stats.REFERENCE_METHOD}]"
 COLUMNS = ["env", "method", "source", "n_runs", "iqm_normalized_score", "ci_low", "ci_high", "n_source_runs",
            "learning_iqm_normalized_score", "learning_ci_low", "learning_ci_high", "verdict", "versus_learning"]
@@ -43,16 +42,16 @@ def source_jobs(transfer: pd.DataFrame, ok: pd.DataFrame) -> pd.DataFrame:
 
 
 def verdict(row) -> str:
-    if row.n_runs < MIN_RUNS:
-        return f"no verdict (fewer than {MIN_RUNS} runs)"
+    if row.n_runs < stats.MIN_RUNS:
+        return f"no verdict (fewer than {stats.MIN_RUNS} runs)"
     return "transfers" if row.ci_low > 0 else "does not transfer"
 
 
 def versus_learning(row) -> str:
     if pd.isna(row.learning_iqm_normalized_score):
         return "source jobs not found"
-    if min(row.n_runs, row.n_source_runs) < MIN_RUNS:
-        return f"no comparison (fewer than {MIN_RUNS} runs)"
+    if min(row.n_runs, row.n_source_runs) < stats.MIN_RUNS:
+        return f"no comparison (fewer than {stats.MIN_RUNS} runs)"
     if row.ci_high < row.learning_ci_low:
         return "below the score while learning"
     if row.ci_low > row.learning_ci_high:

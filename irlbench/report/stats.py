@@ -14,6 +14,7 @@ from rliable import metrics
 REFERENCE_METHOD = "oracle"  # PPO on the true reward: a reference level, not a baseline
 TARGET_METHOD = "texb"
 BOOTSTRAP_REPS = 2000
+MIN_RUNS = 3  # below this, no verdict is stated: a bootstrap of 1-2 runs has a degenerate CI
 BOOTSTRAP_SEED = 0
 ALL_ENVS = "all"
 STD_DDOF = 1  # every std over seeds in tables and figures is the sample standard deviation
