@@ -56,10 +56,12 @@ def test_an_interrupted_study_resumes_with_no_trial_lost_or_repeated(tmp_path):
     settings = ("tune.n_trials=3", "tune.heartbeat_interval=1", "tune.grace_period=2")
     proc = start_tune(tmp_path, *settings)
     deadline, running = time.monotonic() + 90, []
-    while time.monotonic() < deadline and proc.poll() is None:  # kill it once trial 0 is done and a later one runs
-        states = {t.number: t.state for t in _trials(tmp_path)}
-        running = [n for n, state in states.items() if n > 0 and state == TrialState.RUNNING]
-        if states.get(0) == TrialState.COMPLETE and running:
+    # kill it once trial 0 is done and a later one runs with its parameters drawn (a trial is RUNNING in the
+    # storage a moment before its parameters are, and a retry of a trial killed in that moment draws afresh)
+    while time.monotonic() < deadline and proc.poll() is None:
+        trials = {t.number: t for t in _trials(tmp_path)}
+        running = [n for n, t in trials.items() if n > 0 and t.state == TrialState.RUNNING and t.params]
+        if 0 in trials and trials[0].state == TrialState.COMPLETE and running:
             break
         time.sleep(0.05)
     assert proc.poll() is None, "the study ended before it could be interrupted"
