@@ -20,6 +20,7 @@ from omegaconf import OmegaConf
 from irlbench.report import ReportError, build_report
 from irlbench.report.build import markdown_table
 from irlbench.report.hydra_callback import BuildReport
+from irlbench.report import plots
 from irlbench.report.plots import mean_std_over_seeds
 from irlbench.report.recovery import coverage_states, epic_distance, pearson, recovery_summary, spearman
 from irlbench.report.stats import final_performance, iqm, normalized_score
@@ -88,6 +89,25 @@ def test_every_std_over_seeds_is_the_sample_std():
     per_job = pd.DataFrame({"env": "e", "method": "m", "seed": [0, 1, 2], "state_set": "uniform", "n_states": 5,
                             "pearson": [1.0, 2.0, 6.0], "spearman": 0.0, "epic": 0.0})
     assert recovery_summary(per_job)["pearson_std"].iloc[0] == pytest.approx(2.6458, abs=1e-4)
+
+
+@pytest.mark.parametrize("success", [[0.0, 0.75], [np.nan, np.nan]], ids=["reports success", "no success"])
+def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_path, monkeypatch, success):
+    figures = []
+    monkeypatch.setattr(plots, "save_figure", lambda fig, stem: figures.append(fig))
+    curves = pd.DataFrame({"method": "texb", "path": "a", "timesteps": [0, 100], "eval_return_mean": [-20.0, -4.0],
+                           "eval_success_rate": success})
+    jobs = pd.DataFrame({"expert_return_mean": [-6.5], "random_return_mean": [-21.0], "expert_success_rate": [0.95],
+                         "random_success_rate": [0.05]})
+    plots.plot_learning_curves(curves, jobs, "env", tmp_path / "curves")
+    axes = figures[0].axes
+    assert [ax.get_ylabel() for ax in axes] == (["true episode return", "success rate"] if np.isfinite(success[0])
+                                                 else ["true episode return"])
+    assert list(axes[0].lines[0].get_ydata()) == [-20.0, -4.0]
+    assert [line.get_ydata()[0] for line in axes[0].lines[1:]] == [-6.5, -21.0]  # expert, random returns
+    if len(axes) == 2:
+        assert list(axes[1].lines[0].get_ydata()) == [0.0, 0.75]
+        assert [line.get_ydata()[0] for line in axes[1].lines[1:]] == [0.95, 0.05]  # expert, random success
 
 
 def test_markdown_table_escapes_cells():

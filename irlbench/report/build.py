@@ -286,9 +286,10 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         "## 1. Jobs\n\nEvery folder holding a `summary.json` below the input folders (`jobs.csv` has all fields). "
         "Only jobs with status ok enter the statistics below.\n\n" + markdown_table(jobs_view)
         + "\n\n### Failed or diverged jobs\n\n" + markdown_table(tables.problems),
-        "## 2. Learning curves\n\nTrue env return (`eval_return_mean`) vs environment steps, mean ± std over seeds "
-        "(each seed interpolated onto the union of evaluation steps, never extrapolated); oracle dashed black; "
-        "horizontal lines: mean expert and random-policy returns of the jobs' reference levels.\n\n"
+        "## 2. Learning curves\n\nTrue env return (`eval_return_mean`) and, for envs that report `info[\"is_success\"]`, "
+        "the success rate at the episodes' last step (`eval_success_rate`) vs environment steps, mean ± std over "
+        "seeds (each seed interpolated onto the union of evaluation steps, never extrapolated); oracle dashed black; "
+        "horizontal lines: mean expert and random-policy levels of the jobs' reference levels.\n\n"
         + ("\n\n".join(f"![learning curves {env}]({path})" for env, path in figures["curves"].items()) or "_(no curves)_"),
         "## 3. Reward landscapes\n\nFor each env that defines a 2-D slice of its states: the true reward, then the "
         "learned reward of one job per method, each panel min-max normalized to [0, 1]; white crosses: that job's "
@@ -347,9 +348,7 @@ def _plot_curves(jobs: pd.DataFrame, figure_dir: Path, prefix: str) -> dict[str,
     """Per env of ``jobs``: their learning curves as ``figures/<prefix>_<env>.png``; env -> that path."""
     paths = {}
     for env, env_curves in load_curves(jobs).groupby("env", sort=True):
-        env_jobs = jobs[jobs["env"] == env]
-        plots.plot_learning_curves(env_curves, env_jobs["expert_return_mean"].mean(),
-                                   env_jobs["random_return_mean"].mean(), env, figure_dir / f"{prefix}_{env}")
+        plots.plot_learning_curves(env_curves, jobs[jobs["env"] == env], env, figure_dir / f"{prefix}_{env}")
         paths[env] = f"figures/{prefix}_{env}.png"
     return paths
 

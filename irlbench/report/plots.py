@@ -1,4 +1,5 @@
-"""Figures, PNG + PDF at paper size: learning curves and reward landscapes (for envs that define one).
+"""Figures, PNG + PDF at paper size: learning curves (return; success rate where the env reports it) and
+reward landscapes (for envs that define one).
 
 Figures are ``matplotlib.figure.Figure`` objects rendered by the Agg (PNG) and PDF canvases,
 never pyplot: no GUI backend, no global figure state inside a Hydra process.
@@ -7,6 +8,7 @@ never pyplot: no GUI backend, no global figure state inside a Hydra process.
 from __future__ import annotations
 
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -67,19 +69,41 @@ def mean_std_over_seeds(curves: pd.DataFrame, value: str = "eval_return_mean") -
     return pd.concat(rows, ignore_index=True)
 
 
-def plot_learning_curves(curves: pd.DataFrame, expert_level: float, random_level: float, env: str,
-                         stem: Path) -> list[Path]:
-    """True return vs timesteps (mean +- std over seeds; no band where one seed), oracle dashed black,
-    expert/random levels."""
-    summary = mean_std_over_seeds(curves)
-    colors = method_colors(list(summary["method"].unique()))
+@dataclass(frozen=True)
+class CurveMetric:
+    """One learning-curve panel: a metrics.csv column and the summary.json reference levels drawn with it."""
+
+    column: str
+    label: str
+    expert_level: str
+    random_level: str
+
+
+CURVE_METRICS = (CurveMetric("eval_return_mean", "true episode return", "expert_return_mean", "random_return_mean"),
+                 CurveMetric("eval_success_rate", "success rate", "expert_success_rate", "random_success_rate"))
+
+
+def measured_metrics(curves: pd.DataFrame) -> list[CurveMetric]:
+    """The panels these curves have values for: the return always, the success rate where the env reports
+    ``info["is_success"]`` (Pendulum does not: its column is all NaN)."""
+    return [m for m in CURVE_METRICS if m.column in curves and np.isfinite(curves[m.column].to_numpy(float)).any()]
+
+
+def plot_learning_curves(curves: pd.DataFrame, jobs: pd.DataFrame, env: str, stem: Path) -> list[Path]:
+    """One panel per ``measured_metrics`` vs timesteps (mean +- std over seeds; no band where one seed), oracle
+    dashed black, the mean expert and random levels of ``jobs`` (the curves' jobs)."""
+    metrics = measured_metrics(curves)
+    colors = method_colors(list(curves["method"].unique()))
     with paper_style():
-        fig = Figure(figsize=(6.2, 3.4), layout="constrained")
-        ax = fig.subplots()
-        _draw_curves(ax, summary, colors, expert_level, random_level)
-        ax.set(xlabel="environment steps", ylabel="true episode return", title=env)
-        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
-        ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: curves stay visible
+        fig = Figure(figsize=(6.2, 3.4 * len(metrics)), layout="constrained")
+        axes = fig.subplots(len(metrics), 1, sharex=True, squeeze=False)[:, 0]
+        for ax, metric in zip(axes, metrics):
+            _draw_curves(ax, mean_std_over_seeds(curves, metric.column), colors,
+                         jobs[metric.expert_level].mean(), jobs[metric.random_level].mean())
+            ax.set(ylabel=metric.label, title=env if ax is axes[0] else None)
+        axes[-1].set(xlabel="environment steps")
+        axes[-1].xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
+        axes[0].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: curves stay visible
         return save_figure(fig, stem)
 
 
