@@ -21,3 +21,7 @@ class DivergenceError(FloatingPointError):
         self.timesteps = timesteps
         where = "" if timesteps is None else f" at timestep {timesteps}"
         super().__init__(f"non-finite {what}{where}")
+
+
+class RenderUnavailableError(RuntimeError):
+    """An env cannot render offscreen here (no OpenGL backend); the message says which backend was tried."""

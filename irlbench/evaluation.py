@@ -4,15 +4,18 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 # Version 2: every evaluation of a job and its reference levels run the same episodes, and every
 # method runs in the trainer's one loop. Summaries without the field come from version 1 (episodes
 # re-drawn at each evaluation, GAIL in imitation's own loop); the report says so.
 PROTOCOL_VERSION = 2
+EVAL_SEED_OFFSET = 1_000_000  # evaluation episode i resets with seed job seed + this + i: never a training seed
 
 Policy = Callable[[np.ndarray], np.ndarray]  # batch of observations -> batch of actions
 
@@ -79,6 +82,18 @@ def sb3_policy(model, normalizer: VecNormalize | None = None) -> Policy:
     if normalizer is None:
         return lambda obs: model.predict(obs, deterministic=True)[0]
     return lambda obs: model.predict(normalizer.normalize_obs(obs), deterministic=True)[0]
+
+
+def saved_policy(job_dir: Path, venv: VecEnv) -> Policy:
+    """A finished job's final deterministic policy (``policy.zip``; with ``vecnormalize.pkl`` where the job
+    normalized observations, its frozen statistics), as its final evaluation ran it. ``venv``: any VecEnv
+    of the job's env (VecNormalize.load needs its spaces)."""
+    model = PPO.load(job_dir / "policy.zip", device="cpu")
+    if not (job_dir / "vecnormalize.pkl").is_file():
+        return sb3_policy(model)
+    normalizer = VecNormalize.load(str(job_dir / "vecnormalize.pkl"), venv)
+    normalizer.training = False
+    return sb3_policy(model, normalizer)
 
 
 def expert_policy(expert: Callable[[np.ndarray], np.ndarray]) -> Policy:

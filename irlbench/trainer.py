@@ -48,7 +48,15 @@ from irlbench.config import RESULT_NEUTRAL_KEYS, RunConfig
 from irlbench.demos import Demonstrations, load_or_record
 from irlbench.envs import ENVS
 from irlbench.errors import DivergenceError, InputError
-from irlbench.evaluation import PROTOCOL_VERSION, EvalResult, Evaluator, expert_policy, random_policy, sb3_policy
+from irlbench.evaluation import (
+    EVAL_SEED_OFFSET,
+    PROTOCOL_VERSION,
+    EvalResult,
+    Evaluator,
+    expert_policy,
+    random_policy,
+    sb3_policy,
+)
 from irlbench.metrics_log import MetricsLog
 from irlbench.registry import METHODS
 from irlbench.rewards import export_torchscript
@@ -59,7 +67,6 @@ log = logging.getLogger(__name__)
 ARTIFACTS = ("config.yaml", "metrics.csv", "policy.zip", "reward_model.pt", "reward.pt", "demos.npz",
              "eval_rollouts.npz")
 OPTIONAL_ARTIFACTS = ("vecnormalize.pkl",)  # written only where the PPO settings normalize
-EVAL_SEED_OFFSET = 1_000_000  # eval episodes never share initial states with training envs
 
 
 def _without(data: dict, dotted_key: str) -> None:

@@ -7,5 +7,5 @@
 set -euo pipefail
 python -m irlbench.run -m env=tiago_reach experiment=tiago sweep_name=tiago_reach-paper seed="${SEEDS:-0,1,2,3,4}" \
   method="${METHODS:-texb,gail,exbal,twcirl,oracle}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
-bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-paper reports/data/tiago_reach-paper
+KEEP_POLICIES="oracle texb" bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-paper reports/data/tiago_reach-paper
 python -m irlbench.report reports/data/tiago_reach-paper --out reports/tiago_reach --name tiago_reach

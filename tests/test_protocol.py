@@ -132,20 +132,16 @@ def test_methods_learn_from_raw_states_when_the_policy_sees_normalized_ones(tmp_
 
 
 def test_saved_normalization_reproduces_the_final_evaluation(tmp_path):
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from irlbench.evaluation import sb3_policy
+    from irlbench.evaluation import saved_policy
 
     run = compose_run("method=oracle", "ppo.normalize_observations=true", f"demos.cache_dir={tmp_path / 'demos'}")
     job = Job(run, tmp_path / "job")
     summary = job.execute()
     info = ENVS["pendulum"]
-    policy = PPO.load(tmp_path / "job" / "policy.zip", device="cpu")
-    normalizer = VecNormalize.load(str(tmp_path / "job" / "vecnormalize.pkl"),
-                                   DummyVecEnv([lambda: gym.make(info.gym_id)]))
-    normalizer.training = False  # frozen statistics, as in every evaluation
-    replay = Evaluator(info.gym_id, {}, run.experiment.n_eval_episodes, job.evaluator.seed).evaluate(
-        sb3_policy(policy, normalizer))
+    policy = saved_policy(tmp_path / "job", DummyVecEnv([lambda: gym.make(info.gym_id)]))  # PPO.load + frozen stats
+    replay = Evaluator(info.gym_id, {}, run.experiment.n_eval_episodes, job.evaluator.seed).evaluate(policy)
     assert replay.returns.mean() == pytest.approx(summary["final"]["eval_return_mean"], rel=1e-6)
 
 

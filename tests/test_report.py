@@ -17,10 +17,9 @@ import pytest
 from conftest import REPO
 from omegaconf import OmegaConf
 
-from irlbench.report import ReportError, build_report
+from irlbench.report import ReportError, build_report, plots
 from irlbench.report.build import markdown_table
 from irlbench.report.hydra_callback import BuildReport
-from irlbench.report import plots
 from irlbench.report.plots import mean_std_over_seeds
 from irlbench.report.recovery import coverage_states, epic_distance, pearson, recovery_summary, spearman
 from irlbench.report.stats import final_performance, iqm, normalized_score

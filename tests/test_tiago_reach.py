@@ -26,7 +26,7 @@ from irlbench.envs.tiago_reach import (
     check_options,
     tiago_state_reward,
 )
-from irlbench.errors import ConfigError
+from irlbench.errors import ConfigError, RenderUnavailableError
 from tests.conftest import read_summary
 
 HORIZON = ENVS["tiago_reach"].horizon
@@ -154,7 +154,7 @@ def test_rgb_array_renders_or_says_why():
     env.reset(seed=0)
     try:
         frame = env.render()
-    except RuntimeError as e:
+    except RenderUnavailableError as e:
         assert "OpenGL backend" in str(e)
     else:
         assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8

@@ -59,6 +59,7 @@ class EnvInfo:
     coverage_fn: str  # "module:function" (n, rng) -> float32 [m, obs_dim]; m = n unless the set is a fixed grid
     coverage_description_ref: str  # "module:NAME" of a one-line description of that set, for the report
     landscape_fn: str | None = None  # "module:function" () -> Landscape; None: the env has no landscape figure
+    picture_kwargs: dict | None = None  # gym.make kwargs that render rgb_array frames offscreen; None: no pictures
 
     def check_options(self, kwargs: dict) -> None:
         _resolve(self.options_check)(kwargs)
@@ -104,6 +105,7 @@ ENVS: dict[str, EnvInfo] = {
         options_check="irlbench.envs.tiago_reach:check_options",
         coverage_fn="irlbench.envs.tiago_reach:tiago_coverage_states",
         coverage_description_ref="irlbench.envs.tiago_reach:TIAGO_COVERAGE_DESCRIPTION",
+        picture_kwargs={"render_mode": "rgb_array", "render_size": (360, 480)},
     ),
 }
 

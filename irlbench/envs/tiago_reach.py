@@ -42,7 +42,7 @@ import mujoco
 import numpy as np
 import torch
 
-from irlbench.errors import ConfigError, InputError
+from irlbench.errors import ConfigError, InputError, RenderUnavailableError
 
 OBS_DIM = 18
 ACT_DIM = 6
@@ -89,6 +89,16 @@ def load_tiago_spec() -> mujoco.MjSpec:
         ) from e
 
 
+def render_camera() -> mujoco.MjvCamera:
+    """A free camera on the target box from the robot's front right, close enough to see the gripper
+    and the target marker (the reach spans at most ~0.3 m)."""
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = (TARGET_POS_LOW + TARGET_POS_HIGH) / 2
+    camera.azimuth, camera.elevation, camera.distance = 135.0, -20.0, 1.0
+    return camera
+
+
 def build_tiago_model(filter_held_contacts: bool = True) -> mujoco.MjModel:
     """The reach scene: fixed base, end-effector site, mocap target marker, gravity compensation.
 
@@ -104,7 +114,7 @@ def build_tiago_model(filter_held_contacts: bool = True) -> mujoco.MjModel:
     target.add_geom(
         type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[0.03, 0.01, 0.01],  # elongated along x so the marker shows the target orientation
-        rgba=[0.1, 0.8, 0.1, 0.5],
+        rgba=[1.0, 0.45, 0.0, 0.8],  # orange: apart from the robot's white, black and green
         contype=0,
         conaffinity=0,
         group=2,
@@ -347,6 +357,7 @@ class TiagoReachEnv(gym.Env):
         self.init_noise = float(init_noise)
         self.render_mode = render_mode
         self.render_size = render_size
+        self._render_camera = render_camera()
         self._renderer = None
 
         self.model = build_tiago_model()
@@ -459,11 +470,11 @@ class TiagoReachEnv(gym.Env):
             try:
                 self._renderer = mujoco.Renderer(self.model, height, width)
             except Exception as e:  # mujoco raises different types per missing GL backend
-                raise RuntimeError(
+                raise RenderUnavailableError(
                     "TiagoReach rgb_array rendering needs an OpenGL backend; none could be created "
                     f"(MUJOCO_GL={os.environ.get('MUJOCO_GL', 'unset')}; try MUJOCO_GL=egl or osmesa): {e}"
                 ) from e
-        self._renderer.update_scene(self.data)
+        self._renderer.update_scene(self.data, camera=self._render_camera)
         return self._renderer.render()
 
     def close(self):

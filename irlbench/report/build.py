@@ -18,7 +18,7 @@ import pandas as pd
 
 from irlbench.envs import ENVS
 from irlbench.evaluation import PROTOCOL_VERSION
-from irlbench.report import plots, recovery, retraining, stats
+from irlbench.report import pictures, plots, recovery, retraining, stats
 from irlbench.report.collect import load_curves, load_jobs, ok_jobs
 from irlbench.report.paths import readable
 
@@ -268,6 +268,21 @@ def _landscape_section(tables: Tables, figures: dict) -> str:
     return "\n\n".join(parts) or "_(no finished job)_"
 
 
+def _pictures_section(figures: dict) -> str:
+    intro = (f"## 7. Pictures\n\nFor each env that renders offscreen: the scene at the reset of the first evaluation "
+             f"episode, then a filmstrip of the final {' and '.join(pictures.PICTURE_METHODS)} policies (each method's "
+             "lowest-seed job; deterministic, normalization frozen) on that episode.")
+    parts = []
+    for env, shown in figures["pictures"].items():
+        lines = [f"### {env}"]
+        if shown.scene:
+            lines.append(f"![scene {env}]({shown.scene})")
+        lines += [f"{shown.captions[method]}:\n\n![{method} {env}]({path})" for method, path in shown.filmstrips.items()]
+        lines += [f"Missing: {reason}." for reason in shown.missing]
+        parts.append("\n\n".join(lines))
+    return intro + "\n\n" + ("\n\n".join(parts) or "_(no env of these jobs renders offscreen)_")
+
+
 def _coverage_lines(per_job: pd.DataFrame) -> str:
     """Per env: the size and, in the env's own words, the definition of its uniform state set."""
     uniform = per_job[per_job["state_set"] == "uniform"]
@@ -313,6 +328,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         "(Mann-Whitney U / (n_X n_Y), averaged over envs), 95% stratified-bootstrap CIs.\n\n"
         + markdown_table(_improvement_view(tables.probability_of_improvement)),
         _retraining_section(tables, figures),
+        _pictures_section(figures),
     ]
     return "\n\n".join(sections) + "\n"
 
@@ -336,6 +352,7 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     tables.retraining.to_csv(staging / "retraining.csv", index=False)
     figures = {"curves": {}, "transfer_curves": {}, "landscapes": {}, "reps": reps}
     ok = ok_jobs(tables.jobs)
+    figures["pictures"] = pictures.draw_pictures(ok, figure_dir)
     figures["curves"] = _plot_curves(ok, figure_dir, "learning_curves")
     figures["transfer_curves"] = _plot_curves(retraining.transfer_jobs(ok), figure_dir, "transfer_learning_curves")
     for env, panels in tables.landscape_jobs.groupby("env", sort=True):
