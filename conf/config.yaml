@@ -4,6 +4,7 @@ defaults:
   - method: texb        # texb | oracle | gail | exbal | twcirl
   - env: pendulum       # pendulum | tiago_reach
   - ppo: ${env}         # PPO settings of the chosen env, shared by every method
+  - demos: ${env}       # expert demonstrations of the chosen env, the same for every method
   - experiment: quick   # smoke (tests) | quick (minutes) | paper (published runs)
   - logger: csv         # csv | wandb
   - override hydra/launcher: joblib_local  # sweeps (-m) run jobs in parallel processes

@@ -7,6 +7,7 @@ defaults:
   - method: texb                     # texb | gail | exbal | twcirl (each has conf/tune_space/<method>.yaml)
   - env: pendulum
   - ppo: ${env}                      # shared by every method: never tuned here
+  - demos: ${env}                    # the env's demonstrations, as in irlbench.run
   - experiment: quick                # each trial job's budget, the same for every method
   - logger: csv
   - tune_space@tune.space: ${method} # conf/tune_space/<method>.yaml

@@ -25,7 +25,7 @@ from irlbench.algos.gail import Gail
 from irlbench.algos.oracle import Oracle
 from irlbench.algos.texb import TexbIRL
 from irlbench.algos.twcirl import TwCirl
-from irlbench.config import EnvConfig, ExperimentConfig, LoggerConfig, PPOConfig, RunConfig
+from irlbench.config import DemosConfig, EnvConfig, ExperimentConfig, LoggerConfig, PPOConfig, RunConfig
 from irlbench.errors import InputError
 
 ENTRY_POINT_GROUP = "irlbench.methods"
@@ -54,6 +54,7 @@ def register_configs() -> None:
     store.store(name="run_config", node=RunConfig)
     store.store(group="env", name="env_config", node=EnvConfig)
     store.store(group="ppo", name="ppo_config", node=PPOConfig)
+    store.store(group="demos", name="demos_config", node=DemosConfig)
     store.store(group="experiment", name="experiment_config", node=ExperimentConfig)
     store.store(group="logger", name="logger_config", node=LoggerConfig)
 

@@ -17,9 +17,9 @@ def test_method_group_matches_registry():
     assert {p.stem for p in (CONF / "method").glob("*.yaml")} == set(METHODS)
 
 
-def test_env_and_ppo_groups_match_registry():
-    assert {p.stem for p in (CONF / "env").glob("*.yaml")} == set(ENVS)
-    assert {p.stem for p in (CONF / "ppo").glob("*.yaml")} == set(ENVS)
+def test_env_ppo_and_demos_groups_match_registry():
+    for group in ("env", "ppo", "demos"):
+        assert {p.stem for p in (CONF / group).glob("*.yaml")} == set(ENVS), group
 
 
 @pytest.mark.parametrize("name", sorted(METHODS))

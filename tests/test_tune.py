@@ -19,7 +19,7 @@ from tests.helpers import compose_run
 
 CONF = Path(config_dir())
 TUNED_METHODS = sorted(set(METHODS) - {"oracle", "frozen"})  # both learn no reward: nothing to tune
-RUN_GROUPS = ("method", "env", "ppo", "experiment", "logger")
+RUN_GROUPS = ("method", "env", "ppo", "demos", "experiment", "logger")
 
 
 def compose_tune(*overrides: str) -> TuneRunConfig:

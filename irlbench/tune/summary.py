@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # after choosing the file backend
 import optuna
 from optuna.trial import TrialState
 
+from irlbench.report.paths import readable
 from irlbench.tune.budget import JOB_STATUS, SURPLUS, counts_in_budget
 
 IMPORTANCES_PNG = "param_importances.png"
@@ -72,7 +73,7 @@ def write_summary(study: optuna.Study, settings: dict, storage: str, out_dir: Pa
          "(return - random) / (expert - random) on each job's evaluation episodes"),
         f"- best: trial {best.number}, objective {best.value:.4f}, "
         + ", ".join(f"`{k}={_fmt(v)}`" for k, v in best.params.items()),
-        f"- tuned config: `{tuned_path}`; select it with `method=tuned/{job['env']['name']}/{job['method']['name']}`",
+        f"- tuned config: `{readable(tuned_path)}`; select it with `method=tuned/{job['env']['name']}/{job['method']['name']}`",
         "", "## Parameter importances (fANOVA, completed trials)", "",
     ]
     if found:
