@@ -4,8 +4,7 @@
 # method; N_WORKERS processes share each study. Then, per method, the tuned config
 # conf/method/tuned/pendulum/<method>.yaml and the study summary reports/tuning/pendulum-<method>/.
 # Re-running resumes: finished trials are kept, interrupted ones are retried (after tune.grace_period, 300 s).
-# Compare afterwards, in a sweep of its own (the report labels a tuned texb "texb"):
-#   python -m irlbench.run -m method=tuned/pendulum/texb,tuned/pendulum/gail,... seed=0,1,2,3,4 sweep_name=pendulum-tuned
+# Compare afterwards: multirun_scripts/pendulum_tuned.sh (the tuned configs x seeds 0-4 at the paper budget).
 set -euo pipefail
 N_TRIALS=${N_TRIALS:-16}
 N_WORKERS=${N_WORKERS:-2}

@@ -220,6 +220,10 @@ def test_ablation_variants_are_labelled_not_pooled():
     assert variant_label("texb", ["method.alpha=0.2", "seed=1", "demos.cache_dir=/tmp/x"]) == "texb[alpha=0.2]"
     assert variant_label("gail", ["demos.n_trajectories=5", "method.use_action=true"]) == \
         "gail[n_trajectories=5, use_action=true]"
+    # a tuned config (conf/method/tuned/<env>/<method>.yaml) is its own variant, beside the default's
+    assert variant_label("gail", ["method=tuned/pendulum/gail", "seed=3"]) == "gail[tuned/pendulum]"
+    assert variant_label("gail", ["seed=1", "method=tuned/pendulum/gail", "method.hidden_size=64"]) == \
+        "gail[tuned/pendulum, hidden_size=64]"
 
 
 def test_every_setting_that_can_change_a_result_makes_a_variant():

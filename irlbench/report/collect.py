@@ -34,17 +34,21 @@ def _changes_results(key: str) -> bool:
 def variant_label(method: str, overrides: list[str]) -> str:
     """``method``, plus every command-line setting that can change a result (``texb[alpha=0.2]``,
     ``oracle[ppo.learning_rate=0.001]``), so that the variants of a sweep are compared, never pooled.
-    Overrides of a group option (``method=``, ``env=``, ``experiment=``) are the job's identity."""
-    settings = []
+    Overrides of a group option (``method=``, ``env=``, ``experiment=``) are the job's identity, except a
+    ``method=`` option other than the method's own YAML, which leads the label: ``method=tuned/pendulum/texb``
+    gives ``texb[tuned/pendulum]``, so tuned and default configs are compared, never pooled."""
+    settings, config_option = [], None
     for override in overrides:
         if "=" not in override:
             continue
         key, value = override.split("=", 1)
         key = key.lstrip("+~")
-        if key not in IDENTITY_KEYS and _changes_results(key):
+        if key == "method" and value != method:  # another YAML of this method: its defaults differ
+            config_option = value.removesuffix(f"/{method}")
+        elif key not in IDENTITY_KEYS and _changes_results(key):
             settings.append((key.split(".", 1)[1] if key.startswith(SHORT_PREFIXES) else key, value))
-    settings.sort()
-    return method if not settings else f"{method}[{', '.join(f'{k}={v}' for k, v in settings)}]"
+    labels = ([config_option] if config_option else []) + [f"{k}={v}" for k, v in sorted(settings)]
+    return method if not labels else f"{method}[{', '.join(labels)}]"
 
 
 def _key(override: str) -> str:
