@@ -109,6 +109,28 @@ def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_pat
         assert [line.get_ydata()[0] for line in axes[1].lines[1:]] == [0.95, 0.05]  # expert, random success
 
 
+def test_curve_statistics_on_a_hand_curve():
+    from irlbench.report.curve_stats import curve_statistics, job_curve_stats
+
+    # random -100, expert 0: normalized scores 0.1, 0.0, 0.5, 0.9, 0.7, 0.85 at steps 0..500
+    curve = pd.DataFrame({"timesteps": [300, 0, 100, 200, 400, 500], "eval_return_mean": [-10.0, -90, -100, -50, -30, -15],
+                          "eval_reward_per_step": [-0.1, -0.9, -1.0, -0.5, -0.3, -0.15]})
+    got = job_curve_stats(curve, random_level=-100.0, expert_level=0.0)
+    assert got["steps_to_threshold"] == 300  # the first evaluation at or above 0.8
+    assert got["early_score"] == pytest.approx(0.0)  # nearest to 25% of 500: step 100
+    assert got["early_dip"] == pytest.approx(0.1)  # from 0.1 down to 0.0 in the first half (steps <= 250)
+    assert got["late_drops"] == pytest.approx(0.2)  # second half (steps >= 250): 0.9 -> 0.7, then up to 0.85
+    assert (got["initial_reward_per_step"], got["final_reward_per_step"]) == (-0.9, -0.15)
+    never = job_curve_stats(curve.assign(eval_return_mean=-60.0), -100.0, 0.0)
+    assert math.isnan(never["steps_to_threshold"]) and never["early_dip"] == 0 and never["late_drops"] == 0
+    ok = pd.DataFrame({"env": "e", "method": "m", "path": ["a", "b"], "random_return_mean": -100.0,
+                       "expert_return_mean": 0.0})
+    table = curve_statistics(pd.concat([curve.assign(path="a"), curve.assign(path="b", eval_return_mean=-60.0)]), ok)
+    row = table.iloc[0]
+    assert (row.n, row.n_reached, row.steps_to_threshold_median) == (2, 1, 300)
+    assert row.final_score_std == pytest.approx(np.std([0.85, 0.4], ddof=1))
+
+
 def test_markdown_table_escapes_cells():
     table = markdown_table(pd.DataFrame({"error": ["a | b\nc"], "x": [float("nan")]}))
     assert "a \\| b c" in table and "n/a" in table

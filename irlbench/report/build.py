@@ -18,7 +18,7 @@ import pandas as pd
 
 from irlbench.envs import ENVS
 from irlbench.evaluation import PROTOCOL_VERSION
-from irlbench.report import pictures, plots, recovery, retraining, stats
+from irlbench.report import curve_stats, pictures, plots, recovery, retraining, stats
 from irlbench.report.collect import load_curves, load_jobs, ok_jobs
 from irlbench.report.paths import readable
 
@@ -42,6 +42,7 @@ class Tables:
     reward_recovery: pd.DataFrame
     landscape_jobs: pd.DataFrame  # per env with a landscape, the job per method its figure shows
     retraining: pd.DataFrame  # reward transfer: frozen[<source>] jobs vs their sources (retraining.transfer_table)
+    curve_stats: pd.DataFrame  # per env and method: learning-curve statistics (curve_stats.curve_statistics)
     target: str  # the method whose probability of improvement over the others is reported
 
     @property
@@ -56,7 +57,7 @@ def compute_tables(jobs: pd.DataFrame, reps: int = stats.BOOTSTRAP_REPS, target:
                   probability_of_improvement=stats.probability_of_improvement(ok, target, reps=reps),
                   recovery_per_job=per_job, reward_recovery=recovery.recovery_summary(per_job),
                   landscape_jobs=plots.landscape_jobs(ok), retraining=retraining.transfer_table(ok, reps),
-                  target=target)
+                  curve_stats=curve_stats.curve_statistics(load_curves(ok), ok), target=target)
 
 
 # -- generated summary ---------------------------------------------------------------------------
@@ -201,6 +202,19 @@ def _performance_view(final: pd.DataFrame) -> pd.DataFrame:
                          "wall time (s)": final["wall_time_s_mean"]})
 
 
+def _curve_stats_view(table: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame({
+        "env": table["env"], "method": table["method"], "n": table["n"],
+        f"steps to {curve_stats.THRESHOLD:g} (median)": ["n/a" if pd.isna(v) else f"{v:,.0f}"
+                                                         for v in table["steps_to_threshold_median"]],
+        "reached": [f"{r}/{n}" for r, n in zip(table["n_reached"], table["n"])],
+        f"score at {curve_stats.EARLY_FRACTION:.0%} of budget": [_pm(m, s) for m, s in zip(table["early_score_mean"],
+                                                                                        table["early_score_std"])],
+        "early dip": table["early_dip_mean"], "late drops": table["late_drops_mean"],
+        "reward/step first eval": table["initial_reward_per_step_mean"],
+        "reward/step last eval": table["final_reward_per_step_mean"], "final score std": table["final_score_std"]})
+
+
 def _aggregate_view(aggregate: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame({"env": aggregate["env"], "method": aggregate["method"], "n runs": aggregate["n_runs"],
                          "IQM norm. score": aggregate["iqm_normalized_score"],
@@ -305,7 +319,14 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         "the success rate at the episodes' last step (`eval_success_rate`) vs environment steps, mean ± std over "
         "seeds (each seed interpolated onto the union of evaluation steps, never extrapolated); oracle dashed black; "
         "horizontal lines: mean expert and random-policy levels of the jobs' reference levels.\n\n"
-        + ("\n\n".join(f"![learning curves {env}]({path})" for env, path in figures["curves"].items()) or "_(no curves)_"),
+        + ("\n\n".join(f"![learning curves {env}]({path})" for env, path in figures["curves"].items()) or "_(no curves)_")
+        + "\n\n### Curve statistics\n\nPer job, its curve of normalized scores (with its own reference levels); "
+        f"mean over seeds unless said. Steps to {curve_stats.THRESHOLD:g}: the first evaluation at or above it "
+        "(median over the jobs that reached it; `reached`: how many did). Early dip: max(0, first score - lowest "
+        "score in the first half of the budget). Late drops: the sum of the score's decreases between consecutive "
+        "evaluations in the second half (0 for a curve that only rises). Reward/step: the true reward per step "
+        "of the first and last evaluation. Final score std: over seeds.\n\n"
+        + markdown_table(_curve_stats_view(tables.curve_stats)),
         "## 3. Reward landscapes\n\nFor each env that defines a 2-D slice of its states: the true reward, then the "
         "learned reward of one job per method, each panel min-max normalized to [0, 1]; white crosses: that job's "
         "expert demonstration states (the true-reward panel: the lowest-seed job's).\n\n"
@@ -350,6 +371,7 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     tables.aggregate.to_csv(staging / "aggregate.csv", index=False)
     tables.probability_of_improvement.to_csv(staging / "probability_of_improvement.csv", index=False)
     tables.retraining.to_csv(staging / "retraining.csv", index=False)
+    tables.curve_stats.to_csv(staging / "curve_statistics.csv", index=False)
     figures = {"curves": {}, "transfer_curves": {}, "landscapes": {}, "reps": reps}
     ok = ok_jobs(tables.jobs)
     figures["pictures"] = pictures.draw_pictures(ok, figure_dir)

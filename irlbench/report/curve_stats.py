@@ -1,0 +1,67 @@
+"""Learning-curve statistics: what the paper's curve statements (fastest, dips early, oscillates, low
+variance) can be checked against. Per job, the curve is its normalized score at each evaluation,
+(return - random) / (expert - random) with the job's own reference levels; then mean and std over seeds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from irlbench.report.stats import normalized_score, sample_std
+
+THRESHOLD = 0.8  # "has learned": the normalized score a curve must reach
+EARLY_FRACTION = 0.25  # "early": the evaluation nearest to this fraction of the budget
+CURVE_COLUMNS = ["env", "method", "n", "steps_to_threshold_median", "n_reached", "early_score_mean",
+                 "early_score_std", "early_dip_mean", "late_drops_mean", "initial_reward_per_step_mean",
+                 "final_reward_per_step_mean", "final_score_std"]
+
+
+def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: float) -> dict:
+    """One job's curve (its metrics.csv rows, sorted by timesteps):
+
+    - ``steps_to_threshold``: first evaluation step with normalized score >= THRESHOLD (NaN: never);
+    - ``early_score``: the score at the evaluation nearest to EARLY_FRACTION of the last step;
+    - ``early_dip``: how far the score falls below its start in the first half, max(0, s_0 - min s_t);
+    - ``late_drops``: the sum of the score's decreases between consecutive evaluations in the second
+      half (0 for a curve that only rises: a measure of oscillation);
+    - the first and last evaluation's mean true reward per step, and the last score.
+    """
+    curve = curve.sort_values("timesteps")
+    steps = curve["timesteps"].to_numpy(np.float64)
+    score = normalized_score(curve["eval_return_mean"].to_numpy(np.float64), random_level, expert_level)
+    reached = np.flatnonzero(score >= THRESHOLD)
+    first_half, second_half = steps <= steps[-1] / 2, steps >= steps[-1] / 2
+    late = score[second_half]
+    per_step = curve["eval_reward_per_step"].to_numpy(np.float64) if "eval_reward_per_step" in curve else None
+    return {
+        "steps_to_threshold": steps[reached[0]] if len(reached) else np.nan,
+        "early_score": score[np.argmin(np.abs(steps - EARLY_FRACTION * steps[-1]))],
+        "early_dip": max(0.0, score[0] - score[first_half].min()),
+        "late_drops": float(np.clip(late[:-1] - late[1:], 0.0, None).sum()),
+        "initial_reward_per_step": per_step[0] if per_step is not None else np.nan,
+        "final_reward_per_step": per_step[-1] if per_step is not None else np.nan,
+        "final_score": score[-1],
+    }
+
+
+def curve_statistics(curves: pd.DataFrame, ok: pd.DataFrame) -> pd.DataFrame:
+    """Per env and method (columns ``CURVE_COLUMNS``): n jobs with a curve, the median steps to THRESHOLD
+    over the jobs that reached it (and how many did), the early score (mean, std), the mean early dip and
+    late drops, the mean initial and final reward per step, and the std of the final score over seeds."""
+    rows = []
+    for job in ok.itertuples():
+        curve = curves[curves["path"] == job.path]
+        if len(curve):
+            rows.append({"env": job.env, "method": job.method,
+                         **job_curve_stats(curve, job.random_return_mean, job.expert_return_mean)})
+    if not rows:
+        return pd.DataFrame(columns=CURVE_COLUMNS)
+    per_job = pd.DataFrame(rows)
+    table = per_job.groupby(["env", "method"], sort=True).agg(
+        n=("early_score", "size"), steps_to_threshold_median=("steps_to_threshold", "median"),
+        n_reached=("steps_to_threshold", "count"), early_score_mean=("early_score", "mean"),
+        early_score_std=("early_score", sample_std), early_dip_mean=("early_dip", "mean"),
+        late_drops_mean=("late_drops", "mean"), initial_reward_per_step_mean=("initial_reward_per_step", "mean"),
+        final_reward_per_step_mean=("final_reward_per_step", "mean"), final_score_std=("final_score", sample_std))
+    return table.reset_index()[CURVE_COLUMNS]
