@@ -4,6 +4,7 @@ to exactly n_trials, failed jobs are FAIL trials (never scores), and the export 
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -152,9 +153,11 @@ def test_the_export_is_a_method_option_that_composes(fake_study, tmp_path):
     assert tuned == tmp_path / "conf" / "method" / "tuned" / "pendulum" / "twcirl.yaml"
     text = tuned.read_text()
     assert "defaults:\n  - twcirl_config\n  - _self_\n" in text and study.study_name in text and "git " in text
-    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
-        cfg = compose("config", overrides=["method=tuned/pendulum/twcirl", f"hydra.searchpath=[file://{tmp_path}/conf]",
-                                           "experiment=smoke"])
+    # compose it inside a copy of conf/, as the committed tuned configs are (those take precedence over a searchpath)
+    shutil.copytree(config_dir(), tmp_path / "repo_conf")
+    shutil.copy(tuned, tmp_path / "repo_conf" / "method" / "tuned" / "pendulum" / "twcirl.yaml")
+    with initialize_config_dir(config_dir=str(tmp_path / "repo_conf"), version_base="1.3"):
+        cfg = compose("config", overrides=["method=tuned/pendulum/twcirl", "experiment=smoke"])
     method = to_run_config(cfg).method
     best = study.best_trial.params
     assert type(method).__name__ == "TwcirlConfig"
