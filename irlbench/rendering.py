@@ -65,8 +65,8 @@ def replay_job(job_dir: Path, n_frames: int) -> JobReplay:
     try:
         policy = saved_policy(job_dir, DummyVecEnv([lambda: env]))
         every = max(1, info.horizon // max(1, n_frames - 1))
-        frames, first, last_info = render_frames(env, lambda obs: policy(obs[None])[0], config["seed"] + EVAL_SEED_OFFSET,
-                                          every)
+        episode_seed = config["seed"] + EVAL_SEED_OFFSET
+        frames, first, last_info = render_frames(env, lambda obs: policy(obs[None])[0], episode_seed, every)
     finally:
         env.close()
     success = last_info.get("is_success")
