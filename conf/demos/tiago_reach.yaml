@@ -1,6 +1,7 @@
 # Expert demonstrations on TIAGo reach, the same for every method. Each trajectory reaches one random
-# target; the default is chosen from multirun_scripts/tiago_reach_demos.sh (docs/tiago_reach.md).
+# target. 100, from the ablation reports/ablation_tiago_demos (4 methods x {10, 100} x 3 seeds; rule and
+# numbers: docs/tiago_reach.md, "Number of demonstrations").
 defaults:
   - demos_config
   - _self_
-n_trajectories: 10
+n_trajectories: 100
