@@ -120,9 +120,12 @@ def test_curve_statistics_on_a_hand_curve():
     assert got["early_score"] == pytest.approx(0.0)  # nearest to 25% of 500: step 100
     assert got["early_dip"] == pytest.approx(0.1)  # from 0.1 down to 0.0 in the first half (steps <= 250)
     assert got["late_drops"] == pytest.approx(0.2)  # second half (steps >= 250): 0.9 -> 0.7, then up to 0.85
+    assert got["largest_fall"] == pytest.approx(0.2)  # from the 0.9 peak to 0.7 (the early 0.1 -> 0.0 is smaller)
+    assert got["final_below_peak"] == pytest.approx(0.05)  # recovered to 0.85 of the 0.9 peak
     assert (got["initial_reward_per_step"], got["final_reward_per_step"]) == (-0.9, -0.15)
     never = job_curve_stats(curve.assign(eval_return_mean=-60.0), -100.0, 0.0)
     assert math.isnan(never["steps_to_threshold"]) and never["early_dip"] == 0 and never["late_drops"] == 0
+    assert never["largest_fall"] == 0 and never["final_below_peak"] == 0
     ok = pd.DataFrame({"env": "e", "method": "m", "path": ["a", "b"], "random_return_mean": -100.0,
                        "expert_return_mean": 0.0})
     table = curve_statistics(pd.concat([curve.assign(path="a"), curve.assign(path="b", eval_return_mean=-60.0)]), ok)

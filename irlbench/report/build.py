@@ -211,6 +211,7 @@ def _curve_stats_view(table: pd.DataFrame) -> pd.DataFrame:
         f"score at {curve_stats.EARLY_FRACTION:.0%} of budget": [_pm(m, s) for m, s in zip(table["early_score_mean"],
                                                                                         table["early_score_std"])],
         "early dip": table["early_dip_mean"], "late drops": table["late_drops_mean"],
+        "largest fall": table["largest_fall_mean"], "final below peak": table["final_below_peak_mean"],
         "reward/step first eval": table["initial_reward_per_step_mean"],
         "reward/step last eval": table["final_reward_per_step_mean"], "final score std": table["final_score_std"]})
 
@@ -324,7 +325,9 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         f"mean over seeds unless said. Steps to {curve_stats.THRESHOLD:g}: the first evaluation at or above it "
         "(median over the jobs that reached it; `reached`: how many did). Early dip: max(0, first score - lowest "
         "score in the first half of the budget). Late drops: the sum of the score's decreases between consecutive "
-        "evaluations in the second half (0 for a curve that only rises). Reward/step: the true reward per step "
+        "evaluations in the second half (0 for a curve that only rises). Largest fall: the largest drop below an "
+        "earlier peak, max over t of (max score up to t - score at t). Final below peak: the highest score minus "
+        "the last; smaller than the largest fall when the curve recovered part of it. Reward/step: the true reward per step "
         "of the first and last evaluation. Final score std: over seeds.\n\n"
         + markdown_table(_curve_stats_view(tables.curve_stats)),
         "## 3. Reward landscapes\n\nFor each env that defines a 2-D slice of its states: the true reward, then the "

@@ -13,7 +13,8 @@ from irlbench.report.stats import normalized_score, sample_std
 THRESHOLD = 0.8  # "has learned": the normalized score a curve must reach
 EARLY_FRACTION = 0.25  # "early": the evaluation nearest to this fraction of the budget
 CURVE_COLUMNS = ["env", "method", "n", "steps_to_threshold_median", "n_reached", "early_score_mean",
-                 "early_score_std", "early_dip_mean", "late_drops_mean", "initial_reward_per_step_mean",
+                 "early_score_std", "early_dip_mean", "late_drops_mean", "largest_fall_mean", "final_below_peak_mean",
+                 "initial_reward_per_step_mean",
                  "final_reward_per_step_mean", "final_score_std"]
 
 
@@ -25,6 +26,8 @@ def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: floa
     - ``early_dip``: how far the score falls below its start in the first half, max(0, s_0 - min s_t);
     - ``late_drops``: the sum of the score's decreases between consecutive evaluations in the second
       half (0 for a curve that only rises: a measure of oscillation);
+    - ``largest_fall``: the largest fall from an earlier peak, max_t (max_{u<=t} s_u - s_t) ("degrades");
+    - ``final_below_peak``: max_t s_t - s_last; below ``largest_fall`` means the curve partly recovered;
     - the first and last evaluation's mean true reward per step, and the last score.
     """
     curve = curve.sort_values("timesteps")
@@ -39,6 +42,8 @@ def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: floa
         "early_score": score[np.argmin(np.abs(steps - EARLY_FRACTION * steps[-1]))],
         "early_dip": max(0.0, score[0] - score[first_half].min()),
         "late_drops": float(np.clip(late[:-1] - late[1:], 0.0, None).sum()),
+        "largest_fall": float((np.maximum.accumulate(score) - score).max()),
+        "final_below_peak": float(score.max() - score[-1]),
         "initial_reward_per_step": per_step[0] if per_step is not None else np.nan,
         "final_reward_per_step": per_step[-1] if per_step is not None else np.nan,
         "final_score": score[-1],
@@ -47,8 +52,8 @@ def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: floa
 
 def curve_statistics(curves: pd.DataFrame, ok: pd.DataFrame) -> pd.DataFrame:
     """Per env and method (columns ``CURVE_COLUMNS``): n jobs with a curve, the median steps to THRESHOLD
-    over the jobs that reached it (and how many did), the early score (mean, std), the mean early dip and
-    late drops, the mean initial and final reward per step, and the std of the final score over seeds."""
+    over the jobs that reached it (and how many did), the early score (mean, std), the mean early dip, late
+    drops, largest fall and final distance below the peak, the mean initial and final reward per step, and the std of the final score over seeds."""
     rows = []
     for job in ok.itertuples():
         curve = curves[curves["path"] == job.path]
@@ -62,6 +67,7 @@ def curve_statistics(curves: pd.DataFrame, ok: pd.DataFrame) -> pd.DataFrame:
         n=("early_score", "size"), steps_to_threshold_median=("steps_to_threshold", "median"),
         n_reached=("steps_to_threshold", "count"), early_score_mean=("early_score", "mean"),
         early_score_std=("early_score", sample_std), early_dip_mean=("early_dip", "mean"),
-        late_drops_mean=("late_drops", "mean"), initial_reward_per_step_mean=("initial_reward_per_step", "mean"),
+        late_drops_mean=("late_drops", "mean"), largest_fall_mean=("largest_fall", "mean"),
+        final_below_peak_mean=("final_below_peak", "mean"), initial_reward_per_step_mean=("initial_reward_per_step", "mean"),
         final_reward_per_step_mean=("final_reward_per_step", "mean"), final_score_std=("final_score", sample_std))
     return table.reset_index()[CURVE_COLUMNS]
