@@ -1,4 +1,4 @@
-"""``python -m irlbench.transfer <sweep_dir> [--seed-offsets 100 ...] [--out DIR] [Hydra overrides]``
+"""``python -m irlbench.transfer <sweep_dir> [--seed-offsets 100 ...] [--methods texb ...] [--out DIR] [Hydra overrides]``
 
 Reward transfer: for every finished (status ok) job of a sweep and every seed offset, one job of
 the ``frozen`` method that trains a fresh PPO agent on the source's ``reward.pt``, with the source's
@@ -123,6 +123,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument("--seed-offsets", type=int, nargs="+", default=list(DEFAULT_SEED_OFFSETS),
                         help="PPO seed of a transfer job = its source's seed + offset; one job per offset "
                              f"(default: {' '.join(map(str, DEFAULT_SEED_OFFSETS))})")
+    parser.add_argument("--methods", nargs="+", help="transfer only the sources of these methods (default: every "
+                                                    "method of the sweep)")
     parser.add_argument("--out", type=Path, help="transfer sweep folder (default: multirun/<sweep name>-transfer)")
     args = parser.parse_args([arg for arg in argv if arg not in overrides])
     return args, overrides
@@ -134,10 +136,16 @@ def main(argv: list[str] | None = None) -> int:
     if not sweep_dir.is_dir():
         print(f"irlbench.transfer: not a folder: {sweep_dir}", file=sys.stderr)
         return 2
-    options = labelled(finished_sources(sweep_dir))
-    if not options:
+    sources = finished_sources(sweep_dir)
+    if not sources:
         print(f"irlbench.transfer: no finished job with a reward.pt below {sweep_dir}", file=sys.stderr)
         return 2
+    present = sorted({source.summary["method"] for source in sources})
+    if args.methods and set(args.methods) - set(present):
+        print(f"irlbench.transfer: --methods {' '.join(sorted(set(args.methods) - set(present)))}: no finished job "
+              f"of that method below {sweep_dir}; its methods: {', '.join(present)}", file=sys.stderr)
+        return 2
+    options = labelled([s for s in sources if not args.methods or s.summary["method"] in args.methods])
     out = (args.out or Path("multirun") / f"{sweep_dir.name}-transfer").resolve()
     jobs = transfer_jobs(options, args.seed_offsets)
     conf_dir = write_group(jobs, out)

@@ -67,6 +67,19 @@ def test_a_rerun_skips_the_finished_transfer_jobs(sweeps):
     assert {p: p.read_text() for p in out.glob("*/summary.json")} == before
 
 
+def test_methods_selects_the_sources_and_an_absent_one_is_a_one_line_error(sweeps):
+    sweep, out = sweeps
+    proc = transfer(sweep, out, "--methods", "oracle", "hydra/launcher=basic")
+    assert [line.split(" seed")[0] for line in proc.stdout.splitlines() if line.startswith("transfer:")] == [
+        "transfer: oracle"]
+    assert (proc.stdout + proc.stderr).count("already finished") == 1
+    absent = subprocess.run([sys.executable, "-m", "irlbench.transfer", str(sweep), "--methods", "texb", "gail"],
+                            cwd=sweep.parent, capture_output=True, text=True, check=False,
+                            env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert absent.returncode == 2 and absent.stderr.count("\n") == 1, absent.stderr
+    assert "--methods gail: no finished job" in absent.stderr and "its methods: oracle, texb" in absent.stderr
+
+
 def test_summary_names_the_source(sweeps):
     sweep, out = sweeps
     source_dir = job_of(sweep, "texb")

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Reward transfer of the TIAGo comparison: every finished job's reward.pt, frozen, trains a fresh PPO agent (PPO
+# seed = source seed + 100; the source's env, budget B and the shared PPO settings), oracle included as the
+# reference; then the TIAGo report over the sources and their transfers. Needs multirun/tiago_reach-paper
+# (multirun_scripts/tiago_reach.sh). About 5 min per job beside one other: 25 jobs take about 1.1 h on 2 cores.
+# METHODS="texb oracle" transfers only those methods' sources. Re-running resumes: finished transfer jobs are skipped.
+set -euo pipefail
+N_JOBS=${N_JOBS:-2}
+# shellcheck disable=SC2086  # OFFSETS and METHODS are lists
+python -m irlbench.transfer multirun/tiago_reach-paper --seed-offsets ${OFFSETS:-100} ${METHODS:+--methods $METHODS} hydra.launcher.n_jobs="$N_JOBS" "$@"
+bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-paper-transfer reports/data/tiago_reach-paper-transfer
+python -m irlbench.report reports/data/tiago_reach-paper reports/data/tiago_reach-paper-transfer --out reports/tiago_reach \
+  --name tiago_reach
