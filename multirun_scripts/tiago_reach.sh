@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # TIAGo++ reach, the paper's Figure 5: 4 methods + oracle x 5 seeds at the TIAGo budget B (experiment=tiago,
-# 409,600 env steps), then the report. About 5.5-6 min per job beside one other job (docs/tiago_reach.md):
-# 25 jobs two at a time take about 1.3 h on a 2-core machine. Re-running resumes (finished jobs are skipped);
+# 409,600 env steps), then the report. About 6.5 min per job beside one other job (docs/tiago_reach.md):
+# 25 jobs two at a time took 91 min on a 2-core machine. Re-running resumes (finished jobs are skipped);
 # archive what finished with multirun_scripts/archive_sweep.sh before a session ends.
 # Offline, set MENAGERIE_ROOT to a local mujoco-menagerie tree.
 set -euo pipefail
