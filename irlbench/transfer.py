@@ -1,4 +1,4 @@
-"""``python -m irlbench.transfer <sweep_dir> [--seed-offsets 100 ...] [--methods texb ...] [--out DIR] [Hydra overrides]``
+"""``python -m irlbench.transfer <sweep_dir> [--seed-offsets 100 ...] [--methods texb ...] [--out DIR] [overrides]``
 
 Reward transfer: for every finished (status ok) job of a sweep and every seed offset, one job of
 the ``frozen`` method that trains a fresh PPO agent on the source's ``reward.pt``, with the source's
@@ -141,9 +141,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"irlbench.transfer: no finished job with a reward.pt below {sweep_dir}", file=sys.stderr)
         return 2
     present = sorted({source.summary["method"] for source in sources})
-    if args.methods and set(args.methods) - set(present):
-        print(f"irlbench.transfer: --methods {' '.join(sorted(set(args.methods) - set(present)))}: no finished job "
-              f"of that method below {sweep_dir}; its methods: {', '.join(present)}", file=sys.stderr)
+    absent = sorted(set(args.methods or []) - set(present))
+    if absent:
+        print(f"irlbench.transfer: --methods {' '.join(absent)}: no finished job of that method below {sweep_dir}; "
+              f"its methods: {', '.join(present)}", file=sys.stderr)
         return 2
     options = labelled([s for s in sources if not args.methods or s.summary["method"] in args.methods])
     out = (args.out or Path("multirun") / f"{sweep_dir.name}-transfer").resolve()

@@ -327,8 +327,8 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         "score in the first half of the budget). Late drops: the sum of the score's decreases between consecutive "
         "evaluations in the second half (0 for a curve that only rises). Largest fall: the largest drop below an "
         "earlier peak, max over t of (max score up to t - score at t). Final below peak: the highest score minus "
-        "the last; smaller than the largest fall when the curve recovered part of it. Reward/step: the true reward per step "
-        "of the first and last evaluation. Final score std: over seeds.\n\n"
+        "the last; smaller than the largest fall when the curve recovered part of it. Reward/step: the true "
+        "reward per step of the first and last evaluation. Final score std: over seeds.\n\n"
         + markdown_table(_curve_stats_view(tables.curve_stats)),
         "## 3. Reward landscapes\n\nFor each env that defines a 2-D slice of its states: the true reward, then the "
         "learned reward of one job per method, each panel min-max normalized to [0, 1]; white crosses: that job's "

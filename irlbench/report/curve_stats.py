@@ -13,9 +13,9 @@ from irlbench.report.stats import normalized_score, sample_std
 THRESHOLD = 0.8  # "has learned": the normalized score a curve must reach
 EARLY_FRACTION = 0.25  # "early": the evaluation nearest to this fraction of the budget
 CURVE_COLUMNS = ["env", "method", "n", "steps_to_threshold_median", "n_reached", "early_score_mean",
-                 "early_score_std", "early_dip_mean", "late_drops_mean", "largest_fall_mean", "final_below_peak_mean",
-                 "initial_reward_per_step_mean",
-                 "final_reward_per_step_mean", "final_score_std"]
+                 "early_score_std", "early_dip_mean", "late_drops_mean", "largest_fall_mean",
+                 "final_below_peak_mean", "initial_reward_per_step_mean", "final_reward_per_step_mean",
+                 "final_score_std"]
 
 
 def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: float) -> dict:
@@ -53,7 +53,8 @@ def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: floa
 def curve_statistics(curves: pd.DataFrame, ok: pd.DataFrame) -> pd.DataFrame:
     """Per env and method (columns ``CURVE_COLUMNS``): n jobs with a curve, the median steps to THRESHOLD
     over the jobs that reached it (and how many did), the early score (mean, std), the mean early dip, late
-    drops, largest fall and final distance below the peak, the mean initial and final reward per step, and the std of the final score over seeds."""
+    drops, largest fall and final distance below the peak, the mean initial and final reward per step, and
+    the std of the final score over seeds."""
     rows = []
     for job in ok.itertuples():
         curve = curves[curves["path"] == job.path]
@@ -68,6 +69,7 @@ def curve_statistics(curves: pd.DataFrame, ok: pd.DataFrame) -> pd.DataFrame:
         n_reached=("steps_to_threshold", "count"), early_score_mean=("early_score", "mean"),
         early_score_std=("early_score", sample_std), early_dip_mean=("early_dip", "mean"),
         late_drops_mean=("late_drops", "mean"), largest_fall_mean=("largest_fall", "mean"),
-        final_below_peak_mean=("final_below_peak", "mean"), initial_reward_per_step_mean=("initial_reward_per_step", "mean"),
+        final_below_peak_mean=("final_below_peak", "mean"),
+        initial_reward_per_step_mean=("initial_reward_per_step", "mean"),
         final_reward_per_step_mean=("final_reward_per_step", "mean"), final_score_std=("final_score", sample_std))
     return table.reset_index()[CURVE_COLUMNS]
