@@ -1,5 +1,7 @@
 """What a committed sweep keeps: ``python -m irlbench.archive SWEEP_DIR DEST_DIR``
 (multirun_scripts/archive_sweep.sh), or ``python -m irlbench.archive --in-place DIR`` to slim an archive.
+An archive is itself a sweep folder: copied back to ``multirun/<sweep>``, a re-run of the sweep skips its
+finished jobs, and archiving the grown sweep keeps them as they were.
 
 Per job, only what a report or a documented command reads, each once:
 
@@ -29,7 +31,7 @@ import numpy as np
 import torch
 
 from irlbench.algos.transfer import TRANSFER
-from irlbench.demos import JOB_FILE, store_checksum
+from irlbench.demos import CHECKSUM_FILE, JOB_FILE, store_checksum
 from irlbench.errors import InputError
 from irlbench.report.load import AGENT_STATE_EPISODES, EVAL_ROLLOUTS
 from irlbench.summary import JobSummary, find_job_dirs
@@ -43,6 +45,7 @@ KEPT = (
     REWARD,
     EVAL_ROLLOUTS,
     JOB_FILE,
+    CHECKSUM_FILE,  # so that an archive, or a sweep resumed from one, archives again without loss
     "vecnormalize.pkl",
     "robustness.csv",  # python -m irlbench.robustness, read by the report
 )

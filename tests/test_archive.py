@@ -92,6 +92,12 @@ def test_an_archive_keeps_what_reports_read_each_once(trained_policy, tmp_path, 
         np.testing.assert_array_equal(rollouts["successes"], np.arange(20) % 3 == 0)
     assert "archived 1 jobs in" in capsys.readouterr().out
 
+    # An archive is a sweep folder too (a sweep resumed from its archive): archived again, nothing is lost.
+    archive_main([str(tmp_path / "archive"), str(tmp_path / "again")])
+    again = tmp_path / "again" / job.name
+    assert sorted(p.name for p in again.iterdir()) == sorted(p.name for p in archived.iterdir())
+    assert job_demonstrations(again).checksum() == demos.checksum()
+
     archive_main([str(tmp_path / "sweep"), str(tmp_path / "archive"), "--policies", "oracle", "gail"])
     kept = {p.name for p in archived.iterdir()}
     assert "summary.json" in kept and not kept & {"policy.zip", "vecnormalize.pkl"}  # texb's policy: not asked for
