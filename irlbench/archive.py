@@ -7,9 +7,10 @@ Per job, only what a report or a documented command reads, each once:
 
 - ``summary.json``, ``config.yaml``, ``metrics.csv``, ``reward.pt``: the report; ``eval_rollouts.npz``
   cut to the episodes the report reads (``irlbench.report.load.AGENT_STATE_EPISODES``);
-- ``policy.zip`` and ``vecnormalize.pkl`` (pictures, evaluating a saved policy elsewhere), the policy
-  re-saved with an empty optimizer state: SB3 stores Adam's moments beside the weights (two thirds of the
-  file), which only continued training would read; ``PPO.load`` gives the same policy from either file;
+- ``policy.zip`` and ``vecnormalize.pkl`` (pictures, ``irlbench.robustness``, evaluating a saved policy
+  elsewhere), the policy re-saved as the policy that acts: SB3 stores Adam's moments beside the weights (two
+  thirds of the file) and the critic beside the actor (half the weights), which only continued training
+  would read; ``PPO.load`` gives the same actions from either file;
 - the demonstrations: ``demos.npz`` where they came from a user's file, else ``demos.sha256``, checked
   first to record again bit for bit (``irlbench.demos.job_demonstrations`` reads either).
 
@@ -51,22 +52,35 @@ KEPT = (
 )
 POLICY_FILES = (POLICY, "vecnormalize.pkl")
 OPTIMIZER_ENTRY = "policy.optimizer.pth"  # in SB3's zip: the optimizer's state_dict
+POLICY_WEIGHTS_ENTRY = "policy.pth"  # the policy's state_dict
+# The critic's own layers in an ActorCriticPolicy whose actor and critic share no layer (SB3's default for
+# net_arch=[...]); zeroed, they deflate to nearly nothing: half of a policy's weights.
+CRITIC_PREFIXES = ("mlp_extractor.value_net.", "value_net.")
 
 
-def without_optimizer_state(policy_zip: Path, out: Path) -> None:
-    """Writes SB3's ``policy_zip`` to ``out`` with the optimizer's state emptied (its param groups kept, so
-    that ``PPO.load`` still finds every object it expects) and every entry deflated."""
+def acting_policy(policy_zip: Path, out: Path) -> None:
+    """Writes SB3's ``policy_zip`` to ``out`` as the policy that acts: the optimizer's state emptied (its param
+    groups kept) and the critic's weights zeroed, every entry deflated. ``PPO.load`` reads it as before and its
+    actions are bit for bit the trained policy's (the actor shares no layer with the critic); its value
+    estimates are 0, so it cannot continue training, which no report or documented command does."""
     tmp = out.with_name(out.name + ".tmp")
     with zipfile.ZipFile(policy_zip) as source, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as slim:
         for entry in source.infolist():
             data = source.read(entry)
             if entry.filename == OPTIMIZER_ENTRY:
                 state = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
-                buffer = io.BytesIO()
-                torch.save({**state, "state": {}}, buffer)
-                data = buffer.getvalue()
+                data = _saved({**state, "state": {}})
+            elif entry.filename == POLICY_WEIGHTS_ENTRY:
+                weights = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
+                data = _saved({k: torch.zeros_like(v) if k.startswith(CRITIC_PREFIXES) else v for k, v in weights.items()})
             slim.writestr(zipfile.ZipInfo(entry.filename, entry.date_time), data, zipfile.ZIP_DEFLATED)
     tmp.replace(out)
+
+
+def _saved(state: dict) -> bytes:
+    buffer = io.BytesIO()
+    torch.save(state, buffer)
+    return buffer.getvalue()
 
 
 def archive_job(job_dir: Path, dest: Path, *, keep_policy: bool = True, keep_reward: bool = True) -> None:
@@ -78,7 +92,7 @@ def archive_job(job_dir: Path, dest: Path, *, keep_policy: bool = True, keep_rew
         if (job_dir / name).is_file():
             shutil.copy2(job_dir / name, dest / name)
     if keep_policy and (job_dir / POLICY).is_file():
-        without_optimizer_state(job_dir / POLICY, dest / POLICY)
+        acting_policy(job_dir / POLICY, dest / POLICY)
     slim_job(dest)
 
 
@@ -96,13 +110,13 @@ def first_episodes(rollouts_npz: Path, n_episodes: int) -> None:
 
 def slim_job(job_dir: Path) -> None:
     """In place: scripted-expert demos to their checksum, the evaluation rollouts to what the report reads,
-    the policy without optimizer state."""
+    the policy to the policy that acts (``acting_policy``)."""
     if (job_dir / JOB_FILE).is_file() and not store_checksum(job_dir):
         print(f"kept {job_dir / JOB_FILE}: a demos.path file, or not what the scripted expert records", file=sys.stderr)
     if (job_dir / EVAL_ROLLOUTS).is_file():
         first_episodes(job_dir / EVAL_ROLLOUTS, AGENT_STATE_EPISODES)
     if (job_dir / POLICY).is_file():
-        without_optimizer_state(job_dir / POLICY, job_dir / POLICY)
+        acting_policy(job_dir / POLICY, job_dir / POLICY)
 
 
 def job_dirs(root: Path) -> list[Path]:

@@ -1,5 +1,5 @@
-"""Archiving a sweep: each job keeps what the reports read, its policy without the optimizer's state (the
-same policy for PPO.load) and its scripted demonstrations as their checksum."""
+"""Archiving a sweep: each job keeps what the reports read, its policy as the policy that acts (no optimizer
+state, no critic: the same actions from PPO.load) and its scripted demonstrations as their checksum."""
 
 import io
 import zipfile
@@ -11,7 +11,7 @@ from omegaconf import OmegaConf
 from stable_baselines3 import PPO
 
 from irlbench.archive import main as archive_main
-from irlbench.archive import without_optimizer_state
+from irlbench.archive import acting_policy
 from irlbench.demos import CHECKSUM_FILE, JOB_FILE, job_demonstrations, record_expert
 from irlbench.summary import JobSummary
 
@@ -31,18 +31,30 @@ def optimizer_state(policy_zip):
         return torch.load(io.BytesIO(archive.read("policy.optimizer.pth")), weights_only=True)
 
 
-def test_the_slim_policy_is_the_same_policy_without_adam_moments(trained_policy, tmp_path):
+def policy_weights(policy_zip):
+    with zipfile.ZipFile(policy_zip) as archive:
+        return torch.load(io.BytesIO(archive.read("policy.pth")), weights_only=True)
+
+
+def test_the_acting_policy_acts_as_trained_without_adam_moments_or_critic(trained_policy, tmp_path):
     slim = tmp_path / "slim.zip"
-    without_optimizer_state(trained_policy, slim)
+    acting_policy(trained_policy, slim)
     assert optimizer_state(trained_policy)["state"] and not optimizer_state(slim)["state"]
-    assert slim.stat().st_size < 0.6 * trained_policy.stat().st_size
+    assert slim.stat().st_size < 0.45 * trained_policy.stat().st_size
     full, kept = PPO.load(trained_policy, device="cpu"), PPO.load(slim, device="cpu")
     for name, weights in full.policy.state_dict().items():
-        torch.testing.assert_close(kept.policy.state_dict()[name], weights, rtol=0, atol=0)
+        critic = name.startswith(("mlp_extractor.value_net.", "value_net."))
+        expected = torch.zeros_like(weights) if critic else weights
+        torch.testing.assert_close(kept.policy.state_dict()[name], expected, rtol=0, atol=0)
+    assert any(name.startswith("mlp_extractor.value_net.") for name in policy_weights(slim))
     observations = np.random.default_rng(3).uniform(-1, 1, size=(9, 3)).astype(np.float32)
     np.testing.assert_array_equal(
         kept.predict(observations, deterministic=True)[0], full.predict(observations, deterministic=True)[0]
     )
+    torch.manual_seed(5)
+    stochastic = full.predict(observations, deterministic=False)[0]
+    torch.manual_seed(5)
+    np.testing.assert_array_equal(kept.predict(observations, deterministic=False)[0], stochastic)
 
 
 def test_an_archive_keeps_what_reports_read_each_once(trained_policy, tmp_path, capsys):

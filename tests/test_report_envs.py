@@ -15,6 +15,7 @@ from irlbench.demos import Demonstrations
 from irlbench.envs import ENVS, EnvInfo, Landscape
 from irlbench.report import build_report
 from irlbench.report.load import load_record
+from irlbench.report.plots import landscape_records
 from irlbench.report.recovery import N_COVERAGE, coverage_states, job_recovery, recovery_table
 from irlbench.rewards import export_torchscript
 from irlbench.summary import JobSummary, ReferenceLevels
@@ -97,6 +98,8 @@ def test_a_transfer_job_adds_no_recovery_rows_its_sources_reward_has_them(tmp_pa
     dataclasses.replace(summary, method_details={"source": {"method": "texb", "config_hash": "x"}}).save(transfer)
     table = recovery_table([source, load_record(transfer)])
     assert set(table["method"]) == {"texb"} and len(table) == 3
+    panels = landscape_records([load_record(transfer), source])  # nor a landscape panel of its own
+    assert len(panels) == 1 and panels[0] is source
 
 
 def test_tiago_coverage_box_comes_from_the_task_bounds():

@@ -39,9 +39,12 @@ def paper_style():
         yield
 
 
+PNG_DPI = 150  # the PNG is for reading the report on screen, the PDF for a paper; fewer bytes per rebuild than 200
+
+
 def save_figure(fig: Figure, stem: Path) -> list[Path]:
     paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
-    fig.savefig(paths[0], dpi=200, bbox_inches="tight")
+    fig.savefig(paths[0], dpi=PNG_DPI, bbox_inches="tight")
     fig.savefig(paths[1], bbox_inches="tight", metadata={"CreationDate": None})  # byte-identical rebuilds
     return paths
 
@@ -158,10 +161,10 @@ def min_max(z: np.ndarray) -> np.ndarray:
 
 def landscape_records(ok: list[JobRecord]) -> list[JobRecord]:
     """Per env with a landscape and per label, its lowest-seed job with a reward (what a panel shows), sorted
-    by env and label."""
+    by env and label; no transfer job (its reward is its source's, which has its own panel)."""
     chosen: dict[tuple[str, str], JobRecord] = {}
     for record in sorted(ok, key=lambda r: (r.summary.env, r.label, r.summary.seed)):
-        if record.reward is not None and ENVS[record.summary.env].landscape() is not None:
+        if record.reward is not None and record.source is None and ENVS[record.summary.env].landscape() is not None:
             chosen.setdefault((record.summary.env, record.label), record)
     return list(chosen.values())
 
