@@ -72,7 +72,8 @@ def acting_policy(policy_zip: Path, out: Path) -> None:
                 data = _saved({**state, "state": {}})
             elif entry.filename == POLICY_WEIGHTS_ENTRY:
                 weights = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
-                data = _saved({k: torch.zeros_like(v) if k.startswith(CRITIC_PREFIXES) else v for k, v in weights.items()})
+                critic = {k: torch.zeros_like(v) for k, v in weights.items() if k.startswith(CRITIC_PREFIXES)}
+                data = _saved({**weights, **critic})
             slim.writestr(zipfile.ZipInfo(entry.filename, entry.date_time), data, zipfile.ZIP_DEFLATED)
     tmp.replace(out)
 

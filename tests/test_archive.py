@@ -10,8 +10,8 @@ import torch
 from omegaconf import OmegaConf
 from stable_baselines3 import PPO
 
-from irlbench.archive import main as archive_main
 from irlbench.archive import acting_policy
+from irlbench.archive import main as archive_main
 from irlbench.demos import CHECKSUM_FILE, JOB_FILE, job_demonstrations, record_expert
 from irlbench.summary import JobSummary
 

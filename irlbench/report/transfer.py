@@ -81,7 +81,8 @@ def transfer_table(ok: pd.DataFrame, sources: pd.DataFrame, reps: int = stats.DR
     learning = stats.aggregate_iqm(sources, reps).drop(columns="n_envs")
     learning.columns = ["env", "method", "n_source_runs", *(f"learning_{c}" for c in learning.columns[3:])]
     table = table.merge(learning, on=["env", "method"], how="left")
-    table["n_source_runs"] = pd.to_numeric(table["n_source_runs"]).fillna(0).astype(int)  # object when no source job is in the input
+    # object dtype where no source job is in the input
+    table["n_source_runs"] = pd.to_numeric(table["n_source_runs"]).fillna(0).astype(int)
     table["source"] = table["method"].map(dict(zip(transfer["method"], transfer["source"])))
     table["verdict"] = [verdict(r) for r in table.itertuples()]
     table["versus_learning"] = [versus_learning(r) for r in table.itertuples()]
