@@ -6,7 +6,7 @@ finished jobs, and archiving the grown sweep keeps them as they were.
 Per job, only what a report or a documented command reads, each once:
 
 - ``summary.json``, ``config.yaml``, ``metrics.csv``, ``reward.pt``: the report; ``eval_rollouts.npz``
-  cut to the episodes the report reads (``irlbench.report.load.AGENT_STATE_EPISODES``);
+  cut to what the report reads: the observations of its first episodes (``report.load.AGENT_STATE_EPISODES``);
 - ``policy.zip`` and ``vecnormalize.pkl`` (pictures, ``irlbench.robustness``, evaluating a saved policy
   elsewhere), the policy re-saved as the policy that acts: SB3 stores Adam's moments beside the weights (two
   thirds of the file) and the critic beside the actor (half the weights), which only continued training
@@ -97,15 +97,16 @@ def archive_job(job_dir: Path, dest: Path, *, keep_policy: bool = True, keep_rew
     slim_job(dest)
 
 
-def first_episodes(rollouts_npz: Path, n_episodes: int) -> None:
-    """Cuts ``eval_rollouts.npz`` (every array indexed by episode first) to its first ``n_episodes``, in
-    place; a file with no more episodes than that is left byte for byte."""
+def agent_states_only(rollouts_npz: Path, n_episodes: int) -> None:
+    """Cuts ``eval_rollouts.npz`` to what the report reads, in place: the observations of its first
+    ``n_episodes`` (the true rewards, successes and lengths are the summary's, or the states' NaN padding).
+    A file that holds no more is left byte for byte."""
     with np.load(rollouts_npz) as rollouts:
-        arrays = {name: rollouts[name] for name in rollouts.files}
-    if len(arrays["observations"]) <= n_episodes:
+        names, observations = rollouts.files, rollouts["observations"]
+    if names == ["observations"] and len(observations) <= n_episodes:
         return
     tmp = rollouts_npz.with_name(rollouts_npz.name + ".tmp.npz")
-    np.savez_compressed(tmp, **{name: array[:n_episodes] for name, array in arrays.items()})
+    np.savez_compressed(tmp, observations=observations[:n_episodes])
     tmp.replace(rollouts_npz)
 
 
@@ -115,7 +116,7 @@ def slim_job(job_dir: Path) -> None:
     if (job_dir / JOB_FILE).is_file() and not store_checksum(job_dir):
         print(f"kept {job_dir / JOB_FILE}: a demos.path file, or not what the scripted expert records", file=sys.stderr)
     if (job_dir / EVAL_ROLLOUTS).is_file():
-        first_episodes(job_dir / EVAL_ROLLOUTS, AGENT_STATE_EPISODES)
+        agent_states_only(job_dir / EVAL_ROLLOUTS, AGENT_STATE_EPISODES)
     if (job_dir / POLICY).is_file():
         acting_policy(job_dir / POLICY, job_dir / POLICY)
 

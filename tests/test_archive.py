@@ -99,9 +99,9 @@ def test_an_archive_keeps_what_reports_read_each_once(trained_policy, tmp_path, 
     ]
     assert not optimizer_state(archived / "policy.zip")["state"] and (job / JOB_FILE).is_file()  # the sweep: as it was
     assert job_demonstrations(archived).checksum() == demos.checksum()
-    with np.load(archived / "eval_rollouts.npz") as rollouts:  # the episodes the report reads, and no more
+    with np.load(archived / "eval_rollouts.npz") as rollouts:  # the states the report reads, and no more
+        assert rollouts.files == ["observations"]
         np.testing.assert_array_equal(rollouts["observations"], observations[:20])
-        np.testing.assert_array_equal(rollouts["successes"], np.arange(20) % 3 == 0)
     assert "archived 1 jobs in" in capsys.readouterr().out
 
     # An archive is a sweep folder too (a sweep resumed from its archive): archived again, nothing is lost.
@@ -119,17 +119,22 @@ def test_an_archive_keeps_what_reports_read_each_once(trained_policy, tmp_path, 
     assert {"summary.json", "reward.pt"} <= kept and not kept & {"policy.zip", "vecnormalize.pkl"}
 
 
-def test_rollouts_of_no_more_episodes_than_the_report_reads_stay_byte_for_byte(tmp_path):
-    from irlbench.archive import first_episodes
+def test_rollouts_keep_the_observations_of_the_episodes_the_report_reads(tmp_path):
+    from irlbench.archive import agent_states_only
 
     path = tmp_path / "eval_rollouts.npz"
-    np.savez_compressed(path, observations=np.ones((20, 4, 3), np.float32), rewards=np.zeros((20, 4), np.float32))
+    observations = np.arange(9 * 4 * 3, dtype=np.float32).reshape(9, 4, 3)
+    np.savez_compressed(path, observations=observations, rewards=np.zeros((9, 4), np.float32))
+    agent_states_only(path, 20)
+    with np.load(path) as rollouts:  # fewer episodes than the report reads: all kept, the rewards dropped
+        assert rollouts.files == ["observations"]
+        np.testing.assert_array_equal(rollouts["observations"], observations)
     before = path.read_bytes()
-    first_episodes(path, 20)
-    assert path.read_bytes() == before
-    first_episodes(path, 7)
+    agent_states_only(path, 9)
+    assert path.read_bytes() == before  # nothing left to cut: byte for byte
+    agent_states_only(path, 7)
     with np.load(path) as rollouts:
-        assert rollouts["observations"].shape == (7, 4, 3) and rollouts["rewards"].shape == (7, 4)
+        np.testing.assert_array_equal(rollouts["observations"], observations[:7])
 
 
 def test_the_report_reads_the_first_episodes_of_the_final_evaluation_without_padding(tmp_path):
