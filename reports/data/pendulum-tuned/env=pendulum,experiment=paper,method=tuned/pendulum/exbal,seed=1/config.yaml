@@ -6,9 +6,15 @@ method:
   gamma: 0.99
   discount: reverse
   epsilon: 1.0
+  features: raw
 env:
   name: pendulum
-  kwargs: {}
+  kwargs:
+    g: 10.0
+    m: 1.0
+    l: 1.0
+    obs_noise_std: 0.0
+    action_noise_std: 0.0
 ppo:
   policy: MlpPolicy
   n_envs: 4
@@ -33,17 +39,14 @@ experiment:
   total_timesteps: 200704
   eval_every: 8192
   n_eval_episodes: 20
+  n_final_eval_episodes: 50
 demos:
   n_trajectories: 10
   cache_dir: ~/.cache/irlbench/demos
   path: null
 logger:
   name: csv
-  wandb:
-    project: irlbench
-    entity: null
-    group: null
-    mode: offline
+  wandb: null
 seed: 1
 torch_threads: 1
 device: cpu

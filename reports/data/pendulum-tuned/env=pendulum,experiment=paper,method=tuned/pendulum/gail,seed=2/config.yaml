@@ -1,14 +1,19 @@
 method:
   name: gail
+  hidden_size: 128
+  n_hidden: 2
   demo_batch_size: 32
   n_disc_updates_per_round: 8
   disc_learning_rate: 0.0011574640337550604
   use_action: false
-  hidden_size: 128
-  n_hidden: 2
 env:
   name: pendulum
-  kwargs: {}
+  kwargs:
+    g: 10.0
+    m: 1.0
+    l: 1.0
+    obs_noise_std: 0.0
+    action_noise_std: 0.0
 ppo:
   policy: MlpPolicy
   n_envs: 4
@@ -33,17 +38,14 @@ experiment:
   total_timesteps: 200704
   eval_every: 8192
   n_eval_episodes: 20
+  n_final_eval_episodes: 50
 demos:
   n_trajectories: 10
   cache_dir: ~/.cache/irlbench/demos
   path: null
 logger:
   name: csv
-  wandb:
-    project: irlbench
-    entity: null
-    group: null
-    mode: offline
+  wandb: null
 seed: 2
 torch_threads: 1
 device: cpu

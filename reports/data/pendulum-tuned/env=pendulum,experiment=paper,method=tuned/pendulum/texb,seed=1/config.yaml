@@ -1,20 +1,25 @@
 method:
   name: texb
+  hidden_size: 128
+  n_hidden: 2
+  updates_per_round: 17
+  batch_size: 256
+  learning_rate: 0.0014384924469625574
   update_every: 4096
   alpha: 0.8101633089945138
   margin: 0.07641848634044938
   lambda_cross: 0.5525255678263847
   temporal_weight: 1.0
   delta: 0.1
-  updates_per_round: 17
-  batch_size: 256
-  learning_rate: 0.0014384924469625574
   max_grad_norm: 0.5
-  hidden_size: 128
-  n_hidden: 2
 env:
   name: pendulum
-  kwargs: {}
+  kwargs:
+    g: 10.0
+    m: 1.0
+    l: 1.0
+    obs_noise_std: 0.0
+    action_noise_std: 0.0
 ppo:
   policy: MlpPolicy
   n_envs: 4
@@ -39,17 +44,14 @@ experiment:
   total_timesteps: 200704
   eval_every: 8192
   n_eval_episodes: 20
+  n_final_eval_episodes: 50
 demos:
   n_trajectories: 10
   cache_dir: ~/.cache/irlbench/demos
   path: null
 logger:
   name: csv
-  wandb:
-    project: irlbench
-    entity: null
-    group: null
-    mode: offline
+  wandb: null
 seed: 1
 torch_threads: 1
 device: cpu

@@ -1,16 +1,21 @@
 method:
   name: twcirl
-  update_every: 4096
-  alpha: 0.056995366199863944
-  max_trajectories: 189
+  hidden_size: 128
+  n_hidden: 2
   updates_per_round: 31
   batch_size: 256
   learning_rate: 0.0010440849813540874
-  hidden_size: 128
-  n_hidden: 2
+  update_every: 4096
+  alpha: 0.056995366199863944
+  max_trajectories: 189
 env:
   name: pendulum
-  kwargs: {}
+  kwargs:
+    g: 10.0
+    m: 1.0
+    l: 1.0
+    obs_noise_std: 0.0
+    action_noise_std: 0.0
 ppo:
   policy: MlpPolicy
   n_envs: 4
@@ -35,17 +40,14 @@ experiment:
   total_timesteps: 200704
   eval_every: 8192
   n_eval_episodes: 20
+  n_final_eval_episodes: 50
 demos:
   n_trajectories: 10
   cache_dir: ~/.cache/irlbench/demos
   path: null
 logger:
   name: csv
-  wandb:
-    project: irlbench
-    entity: null
-    group: null
-    mode: offline
+  wandb: null
 seed: 2
 torch_threads: 1
 device: cpu
