@@ -99,8 +99,9 @@ def archive_job(job_dir: Path, dest: Path, *, keep_policy: bool = True, keep_rew
 
 def agent_states_only(rollouts_npz: Path, n_episodes: int) -> None:
     """Cuts ``eval_rollouts.npz`` to what the report reads, in place: the observations of its first
-    ``n_episodes`` (the true rewards, successes and lengths are the summary's, or the states' NaN padding).
-    A file that holds no more is left byte for byte."""
+    ``n_episodes``. The per-episode true rewards and successes go: the reports read only their means
+    (``metrics.csv``), and an episode's length is where its states' NaN padding starts. A file that holds no
+    more is left byte for byte."""
     with np.load(rollouts_npz) as rollouts:
         names, observations = rollouts.files, rollouts["observations"]
     if names == ["observations"] and len(observations) <= n_episodes:
