@@ -12,3 +12,4 @@ if [[ -d reports/data/pendulum-tuned ]]; then
   python -m irlbench.report reports/data/pendulum-paper reports/data/pendulum-tuned --out reports/pendulum_tuned \
     --name pendulum-tuned
 fi
+bash multirun_scripts/ranking_changes.sh

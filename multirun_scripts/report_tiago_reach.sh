@@ -8,3 +8,4 @@ for name in paper exbal-raw tuned paper-transfer paper-transfer-shifted noise; d
   if [[ -d reports/data/tiago_reach-$name ]]; then sweeps+=("reports/data/tiago_reach-$name"); fi
 done
 python -m irlbench.report "${sweeps[@]}" --out reports/tiago_reach --name tiago_reach
+bash multirun_scripts/ranking_changes.sh

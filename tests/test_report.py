@@ -154,6 +154,33 @@ def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_pat
         assert [line.get_ydata()[0] for line in axes[1].lines[1:]] == [0.95, 0.05]  # expert, random success
 
 
+def test_the_summary_names_the_methods_that_end_at_the_untrained_level():
+    from irlbench.report.build import _untrained_level
+
+    aggregate = pd.DataFrame(
+        {
+            "env": ["e", "e", "e", "e", "e"],
+            "method": ["texb", "gail", "twcirl", "oracle", "transfer[texb]"],
+            "iqm_normalized_score": [0.91, 0.62, 0.37, 1.2, 0.1],
+        }
+    )
+    curves = pd.DataFrame(
+        {
+            "env": ["e"] * 5,
+            "method": ["texb", "gail", "twcirl", "oracle", "transfer[texb]"],
+            "initial_score_mean": [0.26, 0.39, 0.31, 0.9, 0.8],  # references and transfers set no level
+        }
+    )
+    level = "The untrained policy on e (the evaluation at step 0, mean over seeds per learned-reward method)"
+    assert _untrained_level("e", aggregate, curves) == [
+        f"{level} scores 0.26 to 0.39; final IQM at or below 0.39: twcirl."
+    ]
+    assert _untrained_level("e", aggregate.assign(iqm_normalized_score=0.5), curves)[0].endswith(
+        "every learned-reward method's final IQM is above it."
+    )
+    assert _untrained_level("other", aggregate, curves) == []
+
+
 def test_curve_statistics_on_a_hand_curve():
     from irlbench.report.curve_stats import curve_statistics, job_curve_stats, per_job_curve_stats
 
@@ -173,6 +200,8 @@ def test_curve_statistics_on_a_hand_curve():
     assert got["largest_fall"] == pytest.approx(0.2)  # from the 0.9 peak to 0.7 (the early 0.1 -> 0.0 is smaller)
     assert got["final_below_peak"] == pytest.approx(0.05)  # recovered to 0.85 of the 0.9 peak
     assert (got["initial_reward_per_step"], got["final_reward_per_step"]) == (-0.9, -0.15)
+    assert got["initial_score"] == pytest.approx(0.1)  # step 0, not the first row given (step 300)
+    assert math.isnan(job_curve_stats(curve[curve["timesteps"] > 0], -100.0, 0.0)["initial_score"])  # no step 0
     never = job_curve_stats(curve.assign(eval_return_mean=-60.0), -100.0, 0.0)
     assert math.isnan(never["steps_to_threshold"]) and never["early_dip"] == 0 and never["late_drops"] == 0
     assert never["largest_fall"] == 0 and never["final_below_peak"] == 0

@@ -127,10 +127,35 @@ def _names(labels) -> str:
     return ", ".join(named(label) for label in labels)
 
 
+def _learning(labels: pd.Series) -> pd.Series:
+    """Which labels are learned-reward methods trained directly: neither references nor transfer jobs."""
+    return ~labels.map(is_reference) & ~labels.str.startswith(f"{TRANSFER}[")
+
+
+def _untrained_level(env: str, aggregate: pd.DataFrame, curve_table: pd.DataFrame) -> list[str]:
+    """Where each learned-reward method ends against the untrained policy: the range, over those methods, of
+    their mean score at step 0, and the methods whose final IQM does not rise above its top."""
+    curves = curve_table[(curve_table["env"] == env) & _learning(curve_table["method"])].dropna(
+        subset=["initial_score_mean"]
+    )
+    if curves.empty:
+        return []
+    low, high = curves["initial_score_mean"].min(), curves["initial_score_mean"].max()
+    rows = aggregate[(aggregate["env"] == env) & aggregate["method"].isin(curves["method"])]
+    stuck = rows[rows["iqm_normalized_score"] <= high]["method"].tolist()
+    line = (
+        f"The untrained policy on {env} (the evaluation at step 0, mean over seeds per learned-reward method) "
+        f"scores {low:.2f} to {high:.2f}; "
+    )
+    if stuck:
+        return [line + f"final IQM at or below {high:.2f}: {_names(stuck)}."]
+    return [line + "every learned-reward method's final IQM is above it."]
+
+
 def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
     rows = aggregate[aggregate["env"] == env]
     where = "over all envs" if env == stats.ALL_ENVS else f"on {env}"
-    learning = ~rows["method"].map(is_reference) & ~rows["method"].str.startswith(f"{TRANSFER}[")
+    learning = _learning(rows["method"])
     learned = rows[learning].sort_values("iqm_normalized_score", ascending=False)
     lines = []
     if len(learned):
@@ -260,7 +285,7 @@ def summary_lines(tables: Tables) -> list[str]:
     counts = jobs["status"].value_counts()
     lines = [f"{len(jobs)} jobs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "diverged", "failed")) + "."]
     for env in sorted(tables.aggregate["env"].unique(), key=lambda e: (e == stats.ALL_ENVS, e)):
-        lines += _env_summary(env, tables.aggregate)
+        lines += _env_summary(env, tables.aggregate) + _untrained_level(env, tables.aggregate, tables.curve_stats)
     lines += _improvement_summary(tables.probability_of_improvement)
     if tables.probability_of_improvement.empty:
         lines.append(f"No probability of improvement: it needs finished jobs of {tables.target} and of another method.")
@@ -328,6 +353,7 @@ def _curve_stats_view(table: pd.DataFrame) -> pd.DataFrame:
             "late drops": table["late_drops_mean"],
             "largest fall": table["largest_fall_mean"],
             "final below peak": table["final_below_peak_mean"],
+            "score at step 0": table["initial_score_mean"],
             "reward/step first eval": table["initial_reward_per_step_mean"],
             "reward/step last eval": table["final_reward_per_step_mean"],
             "final score std": table["final_score_std"],

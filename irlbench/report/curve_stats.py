@@ -24,6 +24,7 @@ CURVE_COLUMNS = [
     "late_drops_mean",
     "largest_fall_mean",
     "final_below_peak_mean",
+    "initial_score_mean",
     "initial_reward_per_step_mean",
     "final_reward_per_step_mean",
     "final_score_std",
@@ -40,6 +41,7 @@ def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: floa
       half (0 for a curve that only rises: a measure of oscillation);
     - ``largest_fall``: the largest fall from an earlier peak, max_t (max_{u<=t} s_u - s_t) ("degrades");
     - ``final_below_peak``: max_t s_t - s_last; below ``largest_fall`` means the curve partly recovered;
+    - ``initial_score``: the untrained policy's score, the evaluation at step 0 (NaN for a curve without one);
     - the first and last evaluation's mean true reward per step, and the last score.
     """
     curve = curve.sort_values("timesteps")
@@ -56,6 +58,7 @@ def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: floa
         "late_drops": float(np.clip(late[:-1] - late[1:], 0.0, None).sum()),
         "largest_fall": float((np.maximum.accumulate(score) - score).max()),
         "final_below_peak": float(score.max() - score[-1]),
+        "initial_score": score[0] if steps[0] == 0 else np.nan,
         "initial_reward_per_step": per_step[0] if per_step is not None else np.nan,
         "final_reward_per_step": per_step[-1] if per_step is not None else np.nan,
         "final_score": score[-1],
@@ -77,7 +80,7 @@ def curve_statistics(per_job: pd.DataFrame) -> pd.DataFrame:
     """Per env and method (columns ``CURVE_COLUMNS``) of ``per_job`` (``per_job_curve_stats``): n jobs with a
     curve, the median steps to THRESHOLD over the jobs that reached it (and how many did), the early score
     (mean, std), the mean early dip, late drops, largest fall and final distance below the peak, the mean
-    initial and final reward per step, and the std of the final score over seeds."""
+    initial score, the mean initial and final reward per step, and the std of the final score over seeds."""
     if per_job.empty:
         return pd.DataFrame(columns=CURVE_COLUMNS)
     table = per_job.groupby(["env", "method"], sort=True).agg(
@@ -90,6 +93,7 @@ def curve_statistics(per_job: pd.DataFrame) -> pd.DataFrame:
         late_drops_mean=("late_drops", "mean"),
         largest_fall_mean=("largest_fall", "mean"),
         final_below_peak_mean=("final_below_peak", "mean"),
+        initial_score_mean=("initial_score", "mean"),
         initial_reward_per_step_mean=("initial_reward_per_step", "mean"),
         final_reward_per_step_mean=("final_reward_per_step", "mean"),
         final_score_std=("final_score", sample_std),
