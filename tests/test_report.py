@@ -168,10 +168,11 @@ def test_the_summary_names_the_methods_that_end_at_the_untrained_level():
         {
             "env": ["e"] * 5,
             "method": ["texb", "gail", "twcirl", "oracle", "transfer[texb]"],
-            "initial_score_mean": [0.26, 0.39, 0.31, 0.9, 0.8],  # references and transfers set no level
+            "initial_score_min": [0.28, 0.26, 0.27, 0.1, 0.05],  # references and transfers set no level
+            "initial_score_max": [0.39, 0.33, 0.35, 0.9, 0.8],
         }
     )
-    level = "The untrained policy on e (the evaluation at step 0, mean over seeds per learned-reward method)"
+    level = "The untrained policy on e (the evaluation at step 0 of each learned-reward job)"
     assert _untrained_level("e", aggregate, curves) == [
         f"{level} scores 0.26 to 0.39; final IQM at or below 0.39: twcirl."
     ]
@@ -213,6 +214,7 @@ def test_curve_statistics_on_a_hand_curve():
     row = table.iloc[0]
     assert (row.n, row.n_reached, row.steps_to_threshold_median) == (2, 1, 300)
     assert row.final_score_std == pytest.approx(np.std([0.85, 0.4], ddof=1))
+    assert (row.initial_score_min, row.initial_score_mean, row.initial_score_max) == pytest.approx((0.1, 0.25, 0.4))
 
 
 def test_markdown_table_escapes_cells():

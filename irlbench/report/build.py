@@ -133,19 +133,19 @@ def _learning(labels: pd.Series) -> pd.Series:
 
 
 def _untrained_level(env: str, aggregate: pd.DataFrame, curve_table: pd.DataFrame) -> list[str]:
-    """Where each learned-reward method ends against the untrained policy: the range, over those methods, of
-    their mean score at step 0, and the methods whose final IQM does not rise above its top."""
+    """Where each learned-reward method ends against the untrained policy: the range of the score at step 0
+    over the learned-reward methods' jobs, and the methods whose final IQM does not rise above its top."""
     curves = curve_table[(curve_table["env"] == env) & _learning(curve_table["method"])].dropna(
-        subset=["initial_score_mean"]
+        subset=["initial_score_min", "initial_score_max"]
     )
     if curves.empty:
         return []
-    low, high = curves["initial_score_mean"].min(), curves["initial_score_mean"].max()
+    low, high = curves["initial_score_min"].min(), curves["initial_score_max"].max()
     rows = aggregate[(aggregate["env"] == env) & aggregate["method"].isin(curves["method"])]
     stuck = rows[rows["iqm_normalized_score"] <= high]["method"].tolist()
     line = (
-        f"The untrained policy on {env} (the evaluation at step 0, mean over seeds per learned-reward method) "
-        f"scores {low:.2f} to {high:.2f}; "
+        f"The untrained policy on {env} (the evaluation at step 0 of each learned-reward job) scores "
+        f"{low:.2f} to {high:.2f}; "
     )
     if stuck:
         return [line + f"final IQM at or below {high:.2f}: {_names(stuck)}."]

@@ -25,6 +25,8 @@ CURVE_COLUMNS = [
     "largest_fall_mean",
     "final_below_peak_mean",
     "initial_score_mean",
+    "initial_score_min",
+    "initial_score_max",
     "initial_reward_per_step_mean",
     "final_reward_per_step_mean",
     "final_score_std",
@@ -80,7 +82,8 @@ def curve_statistics(per_job: pd.DataFrame) -> pd.DataFrame:
     """Per env and method (columns ``CURVE_COLUMNS``) of ``per_job`` (``per_job_curve_stats``): n jobs with a
     curve, the median steps to THRESHOLD over the jobs that reached it (and how many did), the early score
     (mean, std), the mean early dip, late drops, largest fall and final distance below the peak, the mean
-    initial score, the mean initial and final reward per step, and the std of the final score over seeds."""
+    initial score and its range over jobs, the mean initial and final reward per step, and the std of the final
+    score over seeds."""
     if per_job.empty:
         return pd.DataFrame(columns=CURVE_COLUMNS)
     table = per_job.groupby(["env", "method"], sort=True).agg(
@@ -94,6 +97,8 @@ def curve_statistics(per_job: pd.DataFrame) -> pd.DataFrame:
         largest_fall_mean=("largest_fall", "mean"),
         final_below_peak_mean=("final_below_peak", "mean"),
         initial_score_mean=("initial_score", "mean"),
+        initial_score_min=("initial_score", "min"),
+        initial_score_max=("initial_score", "max"),
         initial_reward_per_step_mean=("initial_reward_per_step", "mean"),
         final_reward_per_step_mean=("final_reward_per_step", "mean"),
         final_score_std=("final_score", sample_std),
