@@ -1,11 +1,11 @@
 method:
   name: gail
+  hidden_size: 32
+  n_hidden: 2
   demo_batch_size: null
   n_disc_updates_per_round: 8
   disc_learning_rate: 0.001
   use_action: false
-  hidden_size: 32
-  n_hidden: 2
 env:
   name: tiago_reach
   kwargs:
@@ -16,6 +16,11 @@ env:
     pos_threshold: 0.02
     rot_threshold: 0.1
     init_noise: 0.02
+    obs_noise_std: 0.0
+    action_noise_std: 0.0
+    arm_kp_scale: 1.0
+    arm_mass_scale: 1.0
+    arm_damping_scale: 1.0
 ppo:
   policy: MlpPolicy
   n_envs: 8
@@ -43,18 +48,15 @@ experiment:
   name: tiago
   total_timesteps: 409600
   eval_every: 20480
-  n_eval_episodes: 20
+  n_eval_episodes: 10
+  n_final_eval_episodes: 50
 demos:
   n_trajectories: 100
   cache_dir: ~/.cache/irlbench/demos
   path: null
 logger:
   name: csv
-  wandb:
-    project: irlbench
-    entity: null
-    group: null
-    mode: offline
+  wandb: null
 seed: 2
 torch_threads: 1
 device: cpu

@@ -1,17 +1,17 @@
 method:
   name: texb
+  hidden_size: 128
+  n_hidden: 2
+  updates_per_round: 20
+  batch_size: 256
+  learning_rate: 0.0003
   update_every: 4096
   alpha: 0.05
   margin: 0.05
   lambda_cross: 1.0
   temporal_weight: 1.0
   delta: 0.1
-  updates_per_round: 20
-  batch_size: 256
-  learning_rate: 0.0003
   max_grad_norm: 0.5
-  hidden_size: 128
-  n_hidden: 2
 env:
   name: tiago_reach
   kwargs:
@@ -22,6 +22,11 @@ env:
     pos_threshold: 0.02
     rot_threshold: 0.1
     init_noise: 0.02
+    obs_noise_std: 0.0
+    action_noise_std: 0.0
+    arm_kp_scale: 1.0
+    arm_mass_scale: 1.0
+    arm_damping_scale: 1.0
 ppo:
   policy: MlpPolicy
   n_envs: 8
@@ -49,18 +54,15 @@ experiment:
   name: tiago
   total_timesteps: 409600
   eval_every: 20480
-  n_eval_episodes: 20
+  n_eval_episodes: 10
+  n_final_eval_episodes: 50
 demos:
   n_trajectories: 100
   cache_dir: ~/.cache/irlbench/demos
   path: null
 logger:
   name: csv
-  wandb:
-    project: irlbench
-    entity: null
-    group: null
-    mode: offline
+  wandb: null
 seed: 1
 torch_threads: 1
 device: cpu

@@ -1,13 +1,13 @@
 method:
   name: twcirl
-  update_every: 4096
-  alpha: 0.02
-  max_trajectories: 100
+  hidden_size: 128
+  n_hidden: 2
   updates_per_round: 50
   batch_size: 256
   learning_rate: 0.001
-  hidden_size: 128
-  n_hidden: 2
+  update_every: 4096
+  alpha: 0.02
+  max_trajectories: null
 env:
   name: tiago_reach
   kwargs:
@@ -18,6 +18,11 @@ env:
     pos_threshold: 0.02
     rot_threshold: 0.1
     init_noise: 0.02
+    obs_noise_std: 0.0
+    action_noise_std: 0.0
+    arm_kp_scale: 1.0
+    arm_mass_scale: 1.0
+    arm_damping_scale: 1.0
 ppo:
   policy: MlpPolicy
   n_envs: 8
@@ -45,18 +50,15 @@ experiment:
   name: tiago
   total_timesteps: 409600
   eval_every: 20480
-  n_eval_episodes: 20
+  n_eval_episodes: 10
+  n_final_eval_episodes: 50
 demos:
   n_trajectories: 100
   cache_dir: ~/.cache/irlbench/demos
   path: null
 logger:
   name: csv
-  wandb:
-    project: irlbench
-    entity: null
-    group: null
-    mode: offline
+  wandb: null
 seed: 4
 torch_threads: 1
 device: cpu
