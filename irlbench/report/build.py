@@ -40,6 +40,7 @@ from irlbench.report.collect import (
     TRANSFER_REFERENCE,
     curves_table,
     is_reference,
+    is_transfer,
     jobs_table,
     named,
     ok_jobs,
@@ -129,7 +130,7 @@ def _names(labels) -> str:
 
 def _learning(labels: pd.Series) -> pd.Series:
     """Which labels are learned-reward methods trained directly: neither references nor transfer jobs."""
-    return ~labels.map(is_reference) & ~labels.str.startswith(f"{TRANSFER}[")
+    return ~labels.map(is_reference) & ~labels.map(is_transfer)
 
 
 def _untrained_level(env: str, aggregate: pd.DataFrame, curve_table: pd.DataFrame) -> list[str]:

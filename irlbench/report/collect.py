@@ -63,6 +63,11 @@ def is_reference(label: str) -> bool:
     return base in REFERENCE_LABELS or base.startswith(variants)
 
 
+def is_transfer(label: str) -> bool:
+    """Whether a label is a reward-transfer job's: a fresh agent on another job's frozen reward."""
+    return label.startswith(f"{TRANSFER}[")
+
+
 def named(label: str) -> str:
     """A label as a summary sentence or ranking names it: references say so."""
     return f"{label} (reference)" if is_reference(label) else label

@@ -21,7 +21,7 @@ import pandas as pd
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.errors import InputError
-from irlbench.report.collect import is_reference
+from irlbench.report.collect import is_reference, is_transfer
 
 # Transfer jobs were labelled frozen[<source>] until e4dbc4c renamed the method; older revisions are read
 # under today's name so that the same jobs pair up.
@@ -56,7 +56,7 @@ def _renamed(label: str) -> str:
 def family(label: str) -> str:
     if is_reference(label):
         return FAMILY_REFERENCE
-    return FAMILY_TRANSFER if label.startswith(f"{TRANSFER}[") else FAMILY_TRAINED
+    return FAMILY_TRANSFER if is_transfer(label) else FAMILY_TRAINED
 
 
 def ranked(aggregate: pd.DataFrame, jobs: pd.DataFrame | None) -> pd.DataFrame:
