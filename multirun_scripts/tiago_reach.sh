@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # TIAGo++ reach, the paper's Figure 5: 4 methods + oracle x 5 seeds at the TIAGo budget B (experiment=tiago,
 # 409,600 env steps), then EXBAL on raw states (method.features=raw, beside its default task features) in a sweep
-# of its own (its rewards are not transferred), then the report. 30 jobs of about 9-10 min, two at a time: about
-# 2.4 h on 2 cores (job times: docs/performance.md). Re-running resumes (finished jobs are skipped); archive what
-# finished with multirun_scripts/archive_sweep.sh before a session ends. Offline, set MENAGERIE_ROOT to a local
-# mujoco-menagerie tree.
+# of its own (its rewards are not transferred), then the report. 30 jobs of 5.2-7.2 min, two at a time: 97 min
+# on 2 cores on 2026-12-18 (wall_time_s in reports/tiago_reach/jobs.csv). Re-running resumes (finished jobs are
+# skipped); archive what finished with multirun_scripts/archive_sweep.sh before a session ends. Offline, set
+# MENAGERIE_ROOT to a local mujoco-menagerie tree.
 set -euo pipefail
 python -m irlbench.run -m env=tiago_reach experiment=tiago sweep_name=tiago_reach-paper seed="${SEEDS:-0,1,2,3,4}" \
   method="${METHODS:-texb,gail,exbal,twcirl,oracle}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"

@@ -3,8 +3,8 @@
 # the two learned-reward methods whose tuned configs rank highest in the committed protocol-3 TIAGo comparison
 # (reports/tiago_reach/aggregate.csv: IQM normalized score of the <method>[tuned/tiago_reach] rows, ties broken by
 # the CI's lower bound; the rule was fixed before the comparison ran), x 3 seeds at 3 x B = 1,228,800 env steps,
-# then reports/tiago_reach_long. 9 jobs of about 28 min, two at a time: about 2.2 h on 2 cores. METHODS="a b"
-# names the two methods instead (registry names).
+# then reports/tiago_reach_long. 9 jobs of about 3 x a B job's 5.2-7.6 min (jobs.csv of reports/tiago_reach), two at
+# a time: about 1.5-2 h on 2 cores. METHODS="a b" names the two methods instead (registry names).
 set -euo pipefail
 if [[ -z ${METHODS:-} ]]; then
   METHODS=$(python - <<'PY'

@@ -42,6 +42,26 @@ def test_correlations():
     assert pearson(x, x**3) < 1.0
 
 
+def test_rewards_closer_than_the_resolution_tie_so_rounding_cannot_order_them():
+    learned = np.array([0.0, 1.0, 1.0 + 1e-12, 2.0])  # the middle two differ only by a machine's rounding
+    true = np.array([0.0, 2.0, 1.0, 3.0])
+    assert spearman(learned, true) == pytest.approx(np.sqrt(0.9))  # ranks 1, 2.5, 2.5, 4; untied it would be 0.8
+    assert spearman(learned + 1e-3 * np.array([0, 0, 1, 0]), true) == pytest.approx(0.8)  # a real gap still counts
+
+
+def test_a_figures_png_is_saved_on_a_palette_and_rebuilds_byte_for_byte(tmp_path):
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    fig = Figure()
+    fig.add_subplot().imshow(np.linspace(0.0, 1.0, 400 * 300).reshape(300, 400), cmap="viridis")  # many colours
+    first = [p.read_bytes() for p in plots.save_figure(fig, tmp_path / "a")]
+    again = [p.read_bytes() for p in plots.save_figure(fig, tmp_path / "b")]
+    with Image.open(tmp_path / "a.png") as png:
+        assert png.mode == "P" and len(png.getcolors()) <= plots.PNG_COLORS
+    assert (tmp_path / "a.pdf").stat().st_size > 0 and first == again
+
+
 def test_pendulum_coverage_states_are_the_landscape_grid():
     from irlbench.envs import ENVS
 

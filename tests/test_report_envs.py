@@ -16,7 +16,7 @@ from irlbench.envs import ENVS, EnvInfo, Landscape
 from irlbench.report import build_report
 from irlbench.report.load import load_record
 from irlbench.report.plots import landscape_records
-from irlbench.report.recovery import N_COVERAGE, coverage_states, job_recovery, recovery_table
+from irlbench.report.recovery import N_COVERAGE, coverage_states, evaluate_reward, job_recovery, recovery_table
 from irlbench.rewards import export_torchscript
 from irlbench.summary import JobSummary, ReferenceLevels
 
@@ -87,6 +87,14 @@ def test_every_job_of_an_env_is_scored_on_the_same_coverage_states(tmp_path):
     expert = [next(r for r in job if r["state_set"] == "expert") for job in rows]
     assert uniform[0] == uniform[1] and uniform[0]["n_states"] == N_COVERAGE
     assert expert[0]["pearson"] != pytest.approx(expert[1]["pearson"])  # the visited states do differ
+
+
+def test_a_jobs_reward_is_evaluated_in_float64_so_the_numbers_do_not_depend_on_float32_kernels(tmp_path):
+    states = np.random.default_rng(3).uniform(-100.0, 100.0, (40, 3)).astype(np.float32)
+    record = load_record(make_job(tmp_path / "texb", "pendulum", "texb", 2, states, states))
+    weights = (np.linspace(-1.0, 1.0, 3) + 2).astype(np.float32).astype(np.float64)  # as the float32 buffer holds them
+    exact = states.astype(np.float64) @ weights
+    assert np.abs(evaluate_reward(record.reward, states) - exact).max() < 1e-12  # float32 would be off by ~1e-5
 
 
 def test_a_transfer_job_adds_no_recovery_rows_its_sources_reward_has_them(tmp_path):

@@ -49,7 +49,7 @@ class JobRecord:
     label: str  # the variant label every table groups by (``collect.variant_label``, ``transfer_label``)
     source: SourceRef | None  # transfer jobs only
     metrics: pd.DataFrame  # metrics.csv: one row per evaluation
-    reward: torch.jit.ScriptModule | None  # reward.pt: the learned state reward [B, obs_dim] -> [B]
+    reward: torch.jit.ScriptModule | None  # reward.pt, in float64 (recovery.py says why): [B, obs_dim] -> [B]
     expert_states: np.ndarray | None  # the job's demonstrations, [N * (T+1), obs_dim]
     agent_states: np.ndarray | None  # eval_rollouts.npz, its first AGENT_STATE_EPISODES episodes' states
     policy: Path | None  # policy.zip, for replays (pictures)
@@ -111,7 +111,7 @@ def load_record(job_dir: Path) -> JobRecord:
         label=label,
         source=source,
         metrics=_metrics(job_dir),
-        reward=torch.jit.load(str(reward_path)) if has_reward else None,
+        reward=torch.jit.load(str(reward_path)).double() if has_reward else None,
         expert_states=_expert_states(job_dir) if has_reward else None,
         agent_states=_agent_states(job_dir) if has_reward else None,
         policy=_optional(job_dir / POLICY),

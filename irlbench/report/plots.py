@@ -7,6 +7,7 @@ never pyplot: no GUI backend, no global figure state inside a Hydra process.
 
 from __future__ import annotations
 
+import io
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +19,7 @@ import pandas as pd
 import seaborn as sns
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter
+from PIL import Image
 
 from irlbench.envs import ENVS, Landscape
 from irlbench.report.collect import is_reference
@@ -40,11 +42,18 @@ def paper_style():
 
 
 PNG_DPI = 150  # the PNG is for reading the report on screen, the PDF for a paper; 200 dpi took 1.3-1.4x the bytes
+# A committed PNG is rewritten by every rebuild: on a 256-colour palette the report's figures took a third of the
+# bytes of full colour (2026-12-18: 263 KB -> 82 KB for the Pendulum learning curves), with no visible change.
+PNG_COLORS = 256
 
 
 def save_figure(fig: Figure, stem: Path) -> list[Path]:
     paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
-    fig.savefig(paths[0], dpi=PNG_DPI, bbox_inches="tight")
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=PNG_DPI, bbox_inches="tight")
+    with Image.open(buffer) as image:
+        palette = image.convert("RGB").quantize(PNG_COLORS, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    palette.save(paths[0], optimize=True)
     fig.savefig(paths[1], bbox_inches="tight", metadata={"CreationDate": None})  # byte-identical rebuilds
     return paths
 

@@ -7,6 +7,11 @@ sqrt((1 - rho) / 2) of the two rewards over coverage samples: 0 for positive aff
 coverage distribution; the uniform one is EPIC's usual choice. It is defined by the env
 (``EnvInfo.coverage_states``) and drawn with a fixed seed, so every job of an env is scored on the
 same states and methods are ranked on like terms.
+
+Rewards are evaluated in float64 and compared on a grid of ``RESOLUTION`` of their range, so that a report
+rebuilt on another machine gives the same numbers: in float32, nearly equal states (Pendulum's expert holds
+still for most of an episode) give tied rewards whose order the machine's kernels decide, and the Spearman
+correlation over them moved by up to 0.01 between two builds of the same data.
 """
 
 from __future__ import annotations
@@ -27,19 +32,34 @@ if TYPE_CHECKING:
 
 N_COVERAGE = 10_000
 COVERAGE_SEED = 0
+RESOLUTION = 1e-9  # of a reward's range: far above float64 rounding, far below any difference a policy could use
 STATE_SETS = ("uniform", "expert", "agent")
+
+
+def on_grid(x: np.ndarray) -> np.ndarray:
+    """``x`` rounded to ``RESOLUTION`` of its range, offset by its minimum: values closer than that tie exactly,
+    whatever the rounding of the machine that computed them."""
+    x = np.asarray(x, np.float64)
+    step = np.ptp(x) * RESOLUTION
+    return np.round((x - x.min()) / step) if step > 0 else np.zeros_like(x)
 
 
 def pearson(x: np.ndarray, y: np.ndarray) -> float:
     """Pearson correlation; NaN when either side is constant (a constant reward matches nothing)."""
-    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
-    if len(x) < 2 or np.ptp(x) == 0 or np.ptp(y) == 0:
+    if len(x) < 2:
+        return math.nan
+    x, y = on_grid(x), on_grid(y)
+    if np.ptp(x) == 0 or np.ptp(y) == 0:
         return math.nan
     return float(np.corrcoef(x, y)[0, 1])
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
-    if len(x) < 2 or np.ptp(x) == 0 or np.ptp(y) == 0:
+    """Spearman rank correlation, ties ranked alike; NaN when either side is constant."""
+    if len(x) < 2:
+        return math.nan
+    x, y = on_grid(x), on_grid(y)
+    if np.ptp(x) == 0 or np.ptp(y) == 0:
         return math.nan
     return float(stats.spearmanr(x, y).statistic)
 
@@ -56,9 +76,10 @@ def coverage_states(env: str) -> np.ndarray:
 
 
 def evaluate_reward(fn, states: np.ndarray) -> np.ndarray:
-    """A torch reward ``[B, obs_dim] -> [B]`` on a numpy batch."""
+    """A torch reward ``[B, obs_dim] -> [B]`` on a numpy batch, in float64 (``load_record`` loads a job's reward
+    with float64 weights)."""
     with torch.inference_mode():
-        return fn(torch.as_tensor(states, dtype=torch.float32)).double().numpy()
+        return fn(torch.as_tensor(states, dtype=torch.float64)).double().numpy()
 
 
 def true_reward(env: str, states: np.ndarray) -> np.ndarray:
