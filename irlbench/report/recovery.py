@@ -44,24 +44,25 @@ def on_grid(x: np.ndarray) -> np.ndarray:
     return np.round((x - x.min()) / step) if step > 0 else np.zeros_like(x)
 
 
-def pearson(x: np.ndarray, y: np.ndarray) -> float:
-    """Pearson correlation; NaN when either side is constant (a constant reward matches nothing)."""
+def _comparable(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Both sides on their grids, or None where a correlation is undefined: under two values, or either side
+    constant (a constant reward matches nothing)."""
     if len(x) < 2:
-        return math.nan
+        return None
     x, y = on_grid(x), on_grid(y)
-    if np.ptp(x) == 0 or np.ptp(y) == 0:
-        return math.nan
-    return float(np.corrcoef(x, y)[0, 1])
+    return None if np.ptp(x) == 0 or np.ptp(y) == 0 else (x, y)
+
+
+def pearson(x: np.ndarray, y: np.ndarray) -> float:
+    """Pearson correlation; NaN where ``_comparable`` says undefined."""
+    pair = _comparable(x, y)
+    return math.nan if pair is None else float(np.corrcoef(*pair)[0, 1])
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
-    """Spearman rank correlation, ties ranked alike; NaN when either side is constant."""
-    if len(x) < 2:
-        return math.nan
-    x, y = on_grid(x), on_grid(y)
-    if np.ptp(x) == 0 or np.ptp(y) == 0:
-        return math.nan
-    return float(stats.spearmanr(x, y).statistic)
+    """Spearman rank correlation, ties ranked alike; NaN where ``_comparable`` says undefined."""
+    pair = _comparable(x, y)
+    return math.nan if pair is None else float(stats.spearmanr(*pair).statistic)
 
 
 def epic_distance(learned: np.ndarray, true: np.ndarray) -> float:
