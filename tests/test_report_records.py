@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 
 import pandas as pd
 import pytest
@@ -12,6 +13,7 @@ import pytest
 from irlbench.report import intervals
 from irlbench.report.build import compute_tables, summary_lines
 from irlbench.report.load import load_records
+from irlbench.report.pictures import picture_records
 from irlbench.summary import JobSummary, ReferenceLevels
 
 REFERENCE = ReferenceLevels(
@@ -162,3 +164,24 @@ def test_a_revision_whose_training_code_changed_since_is_named_stale_and_an_unkn
         pytest.skip("the training code has uncommitted changes: HEAD itself differs from it")
     protocol_2 = "7433ee152684eaa69b169eb6fcc37e51e235e746"  # the committed TIAGo sweep's revision
     assert stale_revisions([head, protocol_2, protocol_2, "unknown", "0" * 40]) == [protocol_2]
+
+
+def test_pictures_show_the_defaults_job_else_the_first_variant():
+    """A variant-only sweep (the long-budget one) still gets its pictures; where the defaults ran, they are shown."""
+
+    def record(method: str, label: str, seed: int) -> SimpleNamespace:
+        return SimpleNamespace(label=label, summary=SimpleNamespace(env="tiago_reach", method=method, seed=seed))
+
+    records = [
+        record("texb", "texb[alpha=0.1]", 0),
+        record("texb", "texb", 2),
+        record("texb", "texb", 1),
+        record("oracle", "oracle[experiment.total_timesteps=9]", 1),
+        record("oracle", "oracle[experiment.total_timesteps=10]", 3),
+        record("transfer", "transfer[oracle]", 100),
+        record("gail", "gail", 0),
+    ]
+    chosen = picture_records(records)["tiago_reach"]
+    assert set(chosen) == {"texb", "oracle"}
+    assert (chosen["texb"].label, chosen["texb"].summary.seed) == ("texb", 1)
+    assert (chosen["oracle"].label, chosen["oracle"].summary.seed) == ("oracle[experiment.total_timesteps=10]", 3)

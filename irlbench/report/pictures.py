@@ -39,11 +39,13 @@ class EnvPictures:
 
 
 def picture_records(ok: list[JobRecord]) -> dict[str, dict[str, JobRecord]]:
-    """Per env with pictures: per method in ``PICTURE_METHODS``, its lowest-seed finished job."""
+    """Per env with pictures: per method in ``PICTURE_METHODS``, its lowest-seed finished job at the defaults,
+    else (a sweep of variants only, e.g. the long-budget one) of its first variant label in sorted order."""
     chosen: dict[str, dict[str, JobRecord]] = {}
-    for record in sorted(ok, key=lambda r: (r.summary.env, r.label, r.summary.seed)):
-        if ENVS[record.summary.env].picture_kwargs is not None and record.label in PICTURE_METHODS:
-            chosen.setdefault(record.summary.env, {}).setdefault(record.label, record)
+    pictured = [r for r in ok if ENVS[r.summary.env].picture_kwargs is not None and r.summary.method in PICTURE_METHODS]
+    # a defaults label is the bare method name, a prefix of each of its variants' "<method>[...]": it sorts first
+    for record in sorted(pictured, key=lambda r: (r.label, r.summary.seed)):
+        chosen.setdefault(record.summary.env, {}).setdefault(record.summary.method, record)
     return chosen
 
 
@@ -72,7 +74,7 @@ def draw_pictures(ok: list[JobRecord], figure_dir: Path) -> dict[str, EnvPicture
             _save_filmstrip(replay.frames, replay.steps, figure_dir / stem)
             result.filmstrips[method] = f"figures/{stem}.png"
             outcome = {True: "succeeds", False: "does not succeed", None: "no success signal"}[replay.success]
-            result.captions[method] = f"{method}, seed {seed}: {outcome} at the last step"
+            result.captions[method] = f"{job.label}, seed {seed}: {outcome} at the last step"
     return pictures
 
 
