@@ -115,6 +115,9 @@ def measured_metrics(curves: pd.DataFrame) -> list[CurveMetric]:
     return [m for m in CURVE_METRICS if m.column in curves and np.isfinite(curves[m.column].to_numpy(float)).any()]
 
 
+LEGEND_TWO_COLUMN_CHARS = 40  # longer labels than this do not fit two to a row of a 6.2-inch figure
+
+
 def plot_learning_curves(curves: pd.DataFrame, jobs: pd.DataFrame, env: str, stem: Path) -> list[Path]:
     """One panel per ``measured_metrics`` vs timesteps (mean +- std over seeds; no band where one seed), oracle
     dashed black, the mean expert and random levels of ``jobs`` (the curves' jobs)."""
@@ -134,7 +137,10 @@ def plot_learning_curves(curves: pd.DataFrame, jobs: pd.DataFrame, env: str, ste
             ax.set(ylabel=metric.label, title=env if ax is axes[0] else None)
         axes[-1].set(xlabel="environment steps")
         axes[-1].xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
-        axes[0].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: curves stay visible
+        # below the panels, outside: the curves stay visible and the panels keep the figure's width
+        handles, labels = axes[0].get_legend_handles_labels()
+        ncols = 1 if max(map(len, labels)) > LEGEND_TWO_COLUMN_CHARS else 2
+        fig.legend(handles, labels, fontsize="small", loc="outside lower center", ncols=ncols, frameon=False)
         return save_figure(fig, stem)
 
 
