@@ -401,6 +401,25 @@ def test_ablation_variants_are_labelled_not_pooled():
     )
 
 
+def test_a_shifted_env_variant_is_drawn_in_its_base_colour():
+    from irlbench.report.collect import env_variant_base
+
+    assert env_variant_base("transfer[texb][env.kwargs.m=1.2]") == "transfer[texb]"
+    assert env_variant_base("gail[env.kwargs.obs_noise_std=0.1] (protocol 2)") == "gail (protocol 2)"
+    assert env_variant_base("texb[alpha=0.2, env.kwargs.m=1.2]") is None  # more than the env differs
+    assert env_variant_base("texb[env.kwargs.m=1.2, alpha=0.2]") is None
+    assert env_variant_base("exbal[features=raw]") is None
+    labels = [
+        "transfer[texb][env.kwargs.m=1.2]",
+        "transfer[gail]",
+        "transfer[texb]",
+        "transfer[oracle][env.kwargs.m=1.2]",
+    ]
+    colors = plots.method_colors(labels)
+    assert colors["transfer[texb][env.kwargs.m=1.2]"] == colors["transfer[texb]"] != colors["transfer[gail]"]
+    assert colors["transfer[oracle][env.kwargs.m=1.2]"] == (0.0, 0.0, 0.0)
+
+
 def test_every_setting_that_can_change_a_result_makes_a_variant():
     from irlbench.report.collect import variant_label
 

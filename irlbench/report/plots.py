@@ -22,7 +22,7 @@ from matplotlib.ticker import FuncFormatter
 from PIL import Image
 
 from irlbench.envs import ENVS, Landscape
-from irlbench.report.collect import is_reference
+from irlbench.report.collect import env_variant_base, is_reference
 from irlbench.report.recovery import evaluate_reward, true_reward
 from irlbench.report.robustness import NOMINAL, is_expert, nominal_x, perturbation_order
 from irlbench.report.stats import sample_std
@@ -59,10 +59,12 @@ def save_figure(fig: Figure, stem: Path) -> list[Path]:
 
 
 def method_colors(methods: list[str]) -> dict[str, tuple]:
-    """A stable colour per method (sorted names), the oracle and its transfer in black."""
-    learned = sorted(m for m in methods if not is_reference(m))
+    """A stable colour per method (sorted names), the oracle and its transfer in black; a variant in env options
+    alone (a shifted or noisy env, ``collect.env_variant_base``) in the colour of its base label."""
+    key = {m: env_variant_base(m) or m for m in methods}
+    learned = sorted({key[m] for m in methods if not is_reference(m)})
     colors = dict(zip(learned, sns.color_palette("colorblind", max(len(learned), 1))))
-    return {**colors, **{label: (0.0, 0.0, 0.0) for label in methods if is_reference(label)}}
+    return {m: (0.0, 0.0, 0.0) if is_reference(m) else colors[key[m]] for m in methods}
 
 
 def mean_std_over_seeds(curves: pd.DataFrame, value: str = "eval_return_mean") -> pd.DataFrame:
@@ -144,6 +146,9 @@ def plot_learning_curves(curves: pd.DataFrame, jobs: pd.DataFrame, env: str, ste
         return save_figure(fig, stem)
 
 
+ENV_VARIANT_MARKERS = {"marker": "o", "ms": 3.5, "mfc": "white", "markevery": 0.1}
+
+
 def _draw_curves(ax, summary: pd.DataFrame, colors: dict, expert_level: float, random_level: float) -> None:
     for method, rows in summary.groupby("method", sort=True):
         reference = is_reference(method)
@@ -154,6 +159,8 @@ def _draw_curves(ax, summary: pd.DataFrame, colors: dict, expert_level: float, r
             ls="--" if reference else "-",
             lw=1.6,
             label=f"{method} (n={rows['n'].max()})",
+            # an env variant shares its base's colour and line: hollow markers tell them apart
+            **(ENV_VARIANT_MARKERS if env_variant_base(method) else {}),
         )
         ax.fill_between(
             rows["timesteps"],
