@@ -55,6 +55,8 @@ def history(tmp_path: Path) -> tuple[Path, str]:
             "e,exbal[features=raw],3,1,0.21,0.10,0.30",
             "e,transfer[texb],3,1,0.35,0.20,0.50",
             "e,transfer[gail],3,1,0.47,0.30,0.60",
+            "e,transfer[texb][env.kwargs.m=1.2],3,1,0.90,0.80,0.95",  # above every nominal one: not ranked among them
+            "e,gail[env.kwargs.obs_noise_std=0.1],3,1,0.95,0.90,0.97",
             "e,oracle,3,1,1.19,1.17,1.21",
         ],
         ["texb,0,3", "gail,0,3", "exbal,0,3", "transfer[texb],0,3", "oracle,0,3", "oracle,1,2"],
@@ -75,6 +77,9 @@ def test_ranks_pair_by_label_with_the_old_transfer_name_and_leave_references_unr
         1,
         2,
     ]
+    # a shifted env or a noisy one is its own family
+    assert table.loc["transfer[texb][env.kwargs.m=1.2]", "rank_after"] == 1
+    assert table.loc["gail[env.kwargs.obs_noise_std=0.1]", "rank_after"] == 1
     assert "frozen[texb]" not in table.index
     assert table.loc["oracle"].isna()[["rank_before", "rank_after"]].all()
     assert table.loc["texb", ["protocol_before", "protocol_after"]].tolist() == ["2", "3"]

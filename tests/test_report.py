@@ -402,13 +402,15 @@ def test_ablation_variants_are_labelled_not_pooled():
 
 
 def test_a_shifted_env_variant_is_drawn_in_its_base_colour():
-    from irlbench.report.collect import env_variant_base
+    from irlbench.report.collect import split_env_variant
 
-    assert env_variant_base("transfer[texb][env.kwargs.m=1.2]") == "transfer[texb]"
-    assert env_variant_base("gail[env.kwargs.obs_noise_std=0.1] (protocol 2)") == "gail (protocol 2)"
-    assert env_variant_base("texb[alpha=0.2, env.kwargs.m=1.2]") is None  # more than the env differs
-    assert env_variant_base("texb[env.kwargs.m=1.2, alpha=0.2]") is None
-    assert env_variant_base("exbal[features=raw]") is None
+    assert split_env_variant("transfer[texb][env.kwargs.m=1.2]") == ("transfer[texb]", "env.kwargs.m=1.2")
+    assert split_env_variant("gail[env.kwargs.obs_noise_std=0.1] (protocol 2)") == (
+        "gail (protocol 2)",
+        "env.kwargs.obs_noise_std=0.1",
+    )
+    for label in ("texb[alpha=0.2, env.kwargs.m=1.2]", "texb[env.kwargs.m=1.2, alpha=0.2]", "exbal[features=raw]"):
+        assert split_env_variant(label) == (label, None)  # more than the env differs, or not the env at all
     labels = [
         "transfer[texb][env.kwargs.m=1.2]",
         "transfer[gail]",

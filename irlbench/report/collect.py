@@ -66,15 +66,16 @@ def is_reference(label: str) -> bool:
 ENV_OPTIONS_GROUP = re.compile(r"^(?P<base>.+)\[(?P<settings>env\.kwargs\.[^\[\]]*)\]$")  # "<label>[env.kwargs...]"
 
 
-def env_variant_base(label: str) -> str | None:
-    """The label this one differs from by env options alone (``transfer[texb][env.kwargs.m=1.2]`` ->
-    ``transfer[texb]``, ``texb[env.kwargs.obs_noise_std=0.1]`` -> ``texb``), its protocol suffix kept; None for a
-    label whose last settings are not all env options (``texb[alpha=0.2, env.kwargs.m=1.2]``)."""
+def split_env_variant(label: str) -> tuple[str, str | None]:
+    """(the label this one differs from by env options alone, those options): ``transfer[texb][env.kwargs.m=1.2]``
+    -> (``transfer[texb]``, ``env.kwargs.m=1.2``), ``texb[env.kwargs.obs_noise_std=0.1]`` -> (``texb``, ...), the
+    protocol suffix kept on the base; (label, None) where the last settings are not all env options
+    (``texb[alpha=0.2, env.kwargs.m=1.2]``) or there are none."""
     suffix = PROTOCOL_SUFFIX.search(label)
     match = ENV_OPTIONS_GROUP.match(PROTOCOL_SUFFIX.sub("", label))
     if match is None or not all(s.startswith("env.kwargs.") for s in match["settings"].split(", ")):
-        return None
-    return match["base"] + (suffix.group() if suffix else "")
+        return label, None
+    return match["base"] + (suffix.group() if suffix else ""), match["settings"]
 
 
 def is_transfer(label: str) -> bool:

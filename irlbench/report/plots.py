@@ -22,7 +22,7 @@ from matplotlib.ticker import FuncFormatter
 from PIL import Image
 
 from irlbench.envs import ENVS, Landscape
-from irlbench.report.collect import env_variant_base, is_reference
+from irlbench.report.collect import is_reference, split_env_variant
 from irlbench.report.recovery import evaluate_reward, true_reward
 from irlbench.report.robustness import NOMINAL, is_expert, nominal_x, perturbation_order
 from irlbench.report.stats import sample_std
@@ -60,8 +60,8 @@ def save_figure(fig: Figure, stem: Path) -> list[Path]:
 
 def method_colors(methods: list[str]) -> dict[str, tuple]:
     """A stable colour per method (sorted names), the oracle and its transfer in black; a variant in env options
-    alone (a shifted or noisy env, ``collect.env_variant_base``) in the colour of its base label."""
-    key = {m: env_variant_base(m) or m for m in methods}
+    alone (a shifted or noisy env, ``collect.split_env_variant``) in the colour of its base label."""
+    key = {m: split_env_variant(m)[0] for m in methods}
     learned = sorted({key[m] for m in methods if not is_reference(m)})
     colors = dict(zip(learned, sns.color_palette("colorblind", max(len(learned), 1))))
     return {m: (0.0, 0.0, 0.0) if is_reference(m) else colors[key[m]] for m in methods}
@@ -160,7 +160,7 @@ def _draw_curves(ax, summary: pd.DataFrame, colors: dict, expert_level: float, r
             lw=1.6,
             label=f"{method} (n={rows['n'].max()})",
             # an env variant shares its base's colour and line: hollow markers tell them apart
-            **(ENV_VARIANT_MARKERS if env_variant_base(method) else {}),
+            **(ENV_VARIANT_MARKERS if split_env_variant(method)[1] else {}),
         )
         ax.fill_between(
             rows["timesteps"],
