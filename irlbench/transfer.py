@@ -7,8 +7,9 @@ env, env kwargs, experiment budget and PPO settings (read from its ``config.yaml
 ``summary.json``, never from folder names). The jobs run as one Hydra multirun (joblib by default,
 as ``irlbench.run -m``) into their own sweep folder, ``multirun/<source sweep>-transfer``.
 
-Each source becomes an option of a generated config group ``transfer`` (``<out>/.transfer_conf/``,
-rewritten on every call), one per (source, offset), so the sweep is ``+transfer=<options>`` and each
+Each source becomes an option of a generated config group ``transfer`` (in ``<out>/.transfer_conf-*/``, a folder
+of each call's own, removed when it ends, so that calls on one sweep folder, e.g. ``--methods`` split over two
+processes, never see each other's options), one per (source, offset), so the sweep is ``+transfer=<options>`` and each
 job's folder is its option, ``<label>_seed<seed>``, label = ``<source variant>_src<source seed>``, with
 the PPO seed = source seed + offset: transfers of different sources never share a PPO seed (the five
 oracle sources, whose reward.pt is the same true reward, give five runs, not one). Stable, so a rerun
@@ -28,9 +29,9 @@ from __future__ import annotations
 import argparse
 import os
 import re
-import shutil
 import subprocess
 import sys
+import tempfile
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,7 +45,7 @@ from irlbench.report.collect import variant_label
 from irlbench.summary import JobSummary, SummaryError, find_job_dirs
 
 DEFAULT_SEED_OFFSETS = (100,)  # PPO seed = source seed + offset: 100-104 for sources 0-4, disjoint from them
-CONF_FOLDER = ".transfer_conf"
+CONF_PREFIX = ".transfer_conf-"
 ENV_OPTION_PREFIX = "env.kwargs."  # what --env-override sets
 GROUP = "transfer"  # the generated config group of the transfer jobs (one option per job)
 
@@ -122,14 +123,11 @@ def transfer_jobs(options: dict[str, Source], offsets: list[int]) -> dict[str, t
     return jobs
 
 
-def write_group(jobs: dict[str, tuple[Source, int]], out: Path) -> Path:
-    """Writes ``<out>/.transfer_conf/transfer/<job>.yaml`` for each transfer job; returns the search-path folder."""
-    conf_dir = out / CONF_FOLDER
-    shutil.rmtree(conf_dir, ignore_errors=True)  # no option of a source that is gone
+def write_group(jobs: dict[str, tuple[Source, int]], conf_dir: Path) -> None:
+    """Writes ``<conf_dir>/transfer/<job>.yaml`` for each transfer job: ``conf_dir`` is a Hydra search path."""
     (conf_dir / GROUP).mkdir(parents=True)
     for name, (source, seed) in jobs.items():
         (conf_dir / GROUP / f"{name}.yaml").write_text(option_yaml(source, seed))
-    return conf_dir
 
 
 def env_options(env_overrides: list[str]) -> dict[str, object]:
@@ -245,15 +243,18 @@ def main(argv: list[str] | None = None) -> int:
     options = labelled([s for s in sources if not args.methods or s.summary.method in args.methods])
     out = (args.out or Path("multirun") / shifted_folder(f"{sweep_dir.name}-transfer", shift)).resolve()
     jobs = transfer_jobs(options, args.seed_offsets)
-    conf_dir = write_group(jobs, out)
     for name, (source, _) in jobs.items():
         print(
             f"transfer: {source.summary.method} seed {source.summary.seed} ({source.job_dir}) -> {out / name}",
             flush=True,
         )
     shift_overrides = [f"++{override}" for override in args.env_override]  # ++: set, whether present or not
-    command = multirun_command(list(jobs), out, conf_dir=conf_dir, overrides=[*shift_overrides, *overrides])
-    return subprocess.run(command, env=os.environ, check=False).returncode
+    out.mkdir(parents=True, exist_ok=True)
+    # Hydra composes each job when it starts, so the options must stay until the multirun ends
+    with tempfile.TemporaryDirectory(prefix=CONF_PREFIX, dir=out) as conf:
+        write_group(jobs, Path(conf))
+        command = multirun_command(list(jobs), out, conf_dir=Path(conf), overrides=[*shift_overrides, *overrides])
+        return subprocess.run(command, env=os.environ, check=False).returncode
 
 
 if __name__ == "__main__":

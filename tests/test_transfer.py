@@ -254,3 +254,29 @@ def test_a_shifted_transfer_sets_the_option_labels_it_and_checks_it_first(sweeps
     summary = JobSummary.load(job)
     label = transfer_label(source_variant(summary.method_details["source"]), summary.overrides)
     assert label == "transfer[oracle][env.kwargs.m=1.2]"
+
+
+@pytest.mark.slow
+def test_two_calls_on_one_sweep_folder_keep_their_own_options(sweeps, tmp_path, monkeypatch):
+    """A --methods split over two processes: the second call's options never replace the first's while the
+    first's jobs still compose from them (they used to share one rewritten folder)."""
+    from irlbench import transfer as transfer_cli
+
+    sweep, _ = sweeps
+    out = tmp_path / "shared"
+    calls: list = []
+
+    def multirun_meanwhile(command, **_):
+        conf = Path(next(a for a in command if a.startswith("hydra.searchpath=")).split("file://")[1].rstrip("']"))
+        names = next(a for a in command if a.startswith("+transfer=")).split("=", 1)[1].split(",")
+        if not calls:  # the first call's multirun is running when the second call starts and ends
+            calls.append("first started")
+            assert transfer_cli.main([str(sweep), "--methods", "texb", "--out", str(out)]) == 0
+        assert sorted(p.stem for p in (conf / "transfer").glob("*.yaml")) == sorted(names)
+        calls.append(names)
+        return subprocess.CompletedProcess(command, 0)
+
+    monkeypatch.setattr(transfer_cli.subprocess, "run", multirun_meanwhile)
+    assert transfer_cli.main([str(sweep), "--methods", "oracle", "--out", str(out)]) == 0
+    assert calls == ["first started", ["texb_src0_seed100"], ["oracle_src0_seed100"]]
+    assert not list(out.glob(".transfer_conf*"))  # each call removes its own options
