@@ -447,3 +447,21 @@ def test_target_method_of_the_improvement_probabilities(sweep, tmp_path):
     report = build_report([sweep], tmp_path / "out", reps=REPS, target="oracle").read_text()
     assert "### Probability of improvement of oracle" in report and "P(oracle > texb)" in report
     assert "--target oracle" in report  # the regenerate command keeps it
+
+
+def test_robustness_figure_draws_an_env_variant_hollow_in_its_base_colour(tmp_path, monkeypatch):
+    figures = []
+    monkeypatch.setattr(plots, "save_figure", lambda fig, stem: figures.append(fig) or [])
+    rows = [
+        (method, perturbation, level, score)
+        for method, score in (("texb", 0.8), ("texb[env.kwargs.obs_noise_std=0.1]", 0.6))
+        for perturbation, level in (("nominal", 0.0), ("obs_noise_std", 0.1))
+    ]
+    table = pd.DataFrame(rows, columns=["method", "perturbation", "level", "iqm_score"]).assign(
+        ci_low=lambda t: t["iqm_score"] - 0.1, ci_high=lambda t: t["iqm_score"] + 0.1, n_runs=3
+    )
+    plots.plot_robustness("pendulum", table, tmp_path / "robustness")
+    lines = {bars.get_label(): bars.lines[0] for bars in figures[0].axes[0].containers}  # errorbar's data line
+    base, variant = lines["texb (n=3)"], lines["texb[env.kwargs.obs_noise_std=0.1] (n=3)"]
+    assert base.get_color() == variant.get_color()
+    assert variant.get_markerfacecolor() == "white" and base.get_markerfacecolor() != "white"

@@ -236,7 +236,7 @@ def _draw_landscapes(fig: Figure, axes, fields: list, landscape: Landscape, shap
 def plot_robustness(env: str, table: pd.DataFrame, stem: Path) -> list[Path]:
     """One panel per perturbation of ``table`` (``report.robustness.robustness_table`` rows of ``env``): IQM
     score on the nominal scale vs level, 95% CI bars; the nominal level is x = 0 (noise) or 1 (dynamics);
-    references black (oracle dashed), the expert grey dotted."""
+    references black (oracle dashed), the expert grey dotted, an env variant hollow in its base's colour."""
     nominal = table[table["perturbation"] == NOMINAL]
     shifted = table[table["perturbation"] != NOMINAL]
     panels = sorted(shifted["perturbation"].unique(), key=perturbation_order)
@@ -260,6 +260,7 @@ def plot_robustness(env: str, table: pd.DataFrame, stem: Path) -> list[Path]:
                     ls=":" if expert else "--" if is_reference(method) else "-",
                     marker="o",
                     ms=3,
+                    mfc="white" if split_env_variant(method)[1] else None,  # its base's colour: hollow tells apart
                     lw=1.3,
                     capsize=2,
                     label=f"{method} (n={per_method['n_runs'].max()})",
