@@ -272,7 +272,6 @@ def _read(out: Path, name: str) -> pd.DataFrame:
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_report_cli_on_a_real_sweep(sweep, tmp_path):
     out = tmp_path / "report"
     args = [sys.executable, "-m", "irlbench.report", str(sweep), "--out", str(out), "--reps", str(REPS)]
@@ -286,6 +285,7 @@ def test_report_cli_on_a_real_sweep(sweep, tmp_path):
         "final_performance.csv",
         "reward_recovery.csv",
         "aggregate.csv",
+        "env_variants.csv",
         "figures/learning_curves_pendulum.png",
         "figures/learning_curves_pendulum.pdf",
         "figures/reward_landscapes_pendulum.png",
@@ -318,6 +318,8 @@ def test_report_cli_on_a_real_sweep(sweep, tmp_path):
         "conf/claims/pendulum.yaml` at revision",
         "_(no verdict: no variant set holds a rule's subject",  # texb and the oracle: no competitor
         "stratified percentile bootstrap, exact",
+        "### Training in a changed env",
+        "_(no learned-reward method trained with env options of its own",
     ):
         assert heading in report
 

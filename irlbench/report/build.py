@@ -25,6 +25,7 @@ from irlbench.evaluation import PROTOCOL_VERSION
 from irlbench.report import (
     claims,
     curve_stats,
+    env_variants,
     intervals,
     pictures,
     plots,
@@ -74,6 +75,7 @@ class Tables:
     claims_files: list[tuple[str, Path, str]]  # per env with a rules file: env, file, its git revision
     robustness_scores: pd.DataFrame  # per job, perturbation and level: scores (robustness.robustness_scores)
     robustness: pd.DataFrame  # per env, label, perturbation and level: IQM score with CI (robustness.robustness_table)
+    env_variants: pd.DataFrame  # trained in a changed env vs nominal, same seeds (env_variants.variant_table)
     target: str  # the method whose probability of improvement over the others is reported
 
     @property
@@ -115,6 +117,7 @@ def compute_tables(
         claims_files=claims.rules_files(list(ok["env"].unique()), claims_dir or claims.claims_dir()),
         robustness_scores=robustness_scores,
         robustness=robustness.robustness_table(robustness_scores, reps),
+        env_variants=env_variants.variant_table(ok, reps),
         target=target,
     )
 
@@ -292,6 +295,7 @@ def summary_lines(tables: Tables) -> list[str]:
         lines.append(f"No probability of improvement: it needs finished jobs of {tables.target} and of another method.")
     lines += _recovery_summary(tables.reward_recovery)
     lines += transfer.summary_lines(tables.transfer)
+    lines += env_variants.summary_lines(tables.env_variants)
     for job in problems.itertuples():
         error = " ".join(str(job.error).split())  # one bullet per job, even for a multi-line traceback
         lines.append(f"{job.status.capitalize()}: {job.method} on {job.env}, seed {job.seed}: {error}")
@@ -410,6 +414,24 @@ def _transfer_view(table: pd.DataFrame) -> pd.DataFrame:
     )
 
 
+def _env_variants_view(table: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame(
+        {
+            "env": table["env"],
+            "trained with": table["env_options"],
+            "method": table["method"],
+            "seeds": table["seeds"],
+            "IQM norm. score": table["iqm_normalized_score"],
+            "95% CI": [_ci(r) for r in table.itertuples()],
+            "rank": table["rank"],
+            "IQM nominal": table["nominal_iqm_normalized_score"],
+            "95% CI nominal": [_ci_or_na(r.nominal_ci_low, r.nominal_ci_high) for r in table.itertuples()],
+            "rank nominal": table["nominal_rank"],
+            "vs. nominal": table["versus_nominal"],
+        }
+    )
+
+
 def _claims_view(table: pd.DataFrame) -> pd.DataFrame:
     return table[["env", "variant_set", "figure", "quote", "quantity", "values", "verdict", "reason"]].rename(
         columns={"variant_set": "variant set", "quote": "statement"}
@@ -470,6 +492,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         "transfer": None if tables.transfer.empty else markdown_table(_transfer_view(tables.transfer)),
         "claims": None if tables.claims.empty else markdown_table(_claims_view(tables.claims)),
         "robustness": None if tables.robustness.empty else markdown_table(robustness.wide_view(tables.robustness)),
+        "env_variants": None if tables.env_variants.empty else markdown_table(_env_variants_view(tables.env_variants)),
     }
     return TEMPLATES.get_template("report.md.j2").render(
         title=title,
@@ -492,6 +515,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         picture_methods=pictures.PICTURE_METHODS,
         pictures=figures["pictures"],
         robustness_lines=robustness.half_score_lines(tables.robustness),
+        env_variant_lines=env_variants.summary_lines(tables.env_variants),
         half=robustness.HALF,
     )
 
@@ -517,6 +541,7 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     tables.claims.to_csv(staging / "claims.csv", index=False)
     tables.robustness.to_csv(staging / "robustness.csv", index=False)
     tables.robustness_scores.to_csv(staging / "robustness_scores.csv", index=False)
+    tables.env_variants.to_csv(staging / "env_variants.csv", index=False)
     figures = {"curves": {}, "transfer_curves": {}, "landscapes": {}, "robustness": {}, "reps": reps}
     finished = tables.ok_records
     figures["pictures"] = pictures.draw_pictures(finished, figure_dir)
