@@ -174,6 +174,19 @@ def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_pat
         assert [line.get_ydata()[0] for line in axes[1].lines[1:]] == [0.95, 0.05]  # expert, random success
 
 
+def test_the_learning_curves_figure_grows_with_its_legend_so_the_panels_keep_their_height(tmp_path, monkeypatch):
+    figures = []
+    monkeypatch.setattr(plots, "save_figure", lambda fig, stem: figures.append(fig))
+    jobs = pd.DataFrame({"expert_return_mean": [-6.5], "random_return_mean": [-21.0]})
+    for methods in (["texb", "gail"], [f"texb[alpha=0.{i}]" for i in range(1, 8)], ["texb[" + "x" * 40 + "]"]):
+        curves = pd.DataFrame(
+            {"method": np.repeat(methods, 2), "path": np.repeat(methods, 2), "timesteps": [0, 100] * len(methods)}
+        ).assign(eval_return_mean=-10.0, eval_success_rate=np.nan)
+        plots.plot_learning_curves(curves, jobs, "env", tmp_path / "curves")
+    # one return panel each; legend rows of 0.2 in: 4 labels two a row, 9 two a row, 3 of > 40 characters one a row
+    assert [round(fig.get_size_inches()[1], 2) for fig in figures] == [3.8, 4.4, 4.0]
+
+
 def test_the_summary_names_the_methods_that_end_at_the_untrained_level():
     from irlbench.report.build import _untrained_level
 

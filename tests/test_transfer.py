@@ -15,7 +15,7 @@ import torch
 import yaml
 
 from irlbench.errors import ConfigError
-from irlbench.report import build_report
+from irlbench.report import build_report, plots
 from irlbench.summary import JobSummary
 from tests.conftest import REPO
 from tests.helpers import compose_run, standalone_reward
@@ -191,9 +191,20 @@ def test_an_unreadable_source_summary_is_a_one_line_config_error(tmp_path):
 
 
 @pytest.mark.slow
-def test_report_section_labels_transfers_by_source_method(sweeps, tmp_path):
+def test_report_section_labels_transfers_by_source_method(sweeps, tmp_path, monkeypatch):
     sweep, out = sweeps
+    drawn, draw = {}, plots.plot_learning_curves
+
+    def recording(curves, jobs, env, stem):
+        drawn[stem.name] = set(curves["method"])
+        return draw(curves, jobs, env, stem)
+
+    monkeypatch.setattr(plots, "plot_learning_curves", recording)
     report = build_report([sweep, out], tmp_path / "report", reps=200).read_text()
+    assert drawn == {  # section 2's figure shows the trained jobs, section 6's the transfers
+        "learning_curves_pendulum": {"oracle", "texb"},
+        "transfer_learning_curves_pendulum": {"transfer[oracle]", "transfer[texb]"},
+    }
     section = report[report.index("## 6. Reward transfer") :]
     assert "transfer[texb]" in section and "transfer[oracle]" in section
     assert "figures/transfer_learning_curves_pendulum.png" in section

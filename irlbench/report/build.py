@@ -545,7 +545,8 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     figures = {"curves": {}, "transfer_curves": {}, "landscapes": {}, "robustness": {}, "reps": reps}
     finished = tables.ok_records
     figures["pictures"] = pictures.draw_pictures(finished, figure_dir)
-    figures["curves"] = _plot_curves(finished, tables.jobs, figure_dir, "learning_curves")
+    trained = [r for r in finished if r.source is None]  # transfer jobs: section 6's figure of their own
+    figures["curves"] = _plot_curves(trained, tables.jobs, figure_dir, "learning_curves")
     transfers = [r for r in finished if r.source is not None]
     figures["transfer_curves"] = _plot_curves(transfers, tables.jobs, figure_dir, "transfer_learning_curves")
     for env in sorted({r.summary.env for r in tables.landscape_jobs}):

@@ -8,6 +8,7 @@ never pyplot: no GUI backend, no global figure state inside a Hydra process.
 from __future__ import annotations
 
 import io
+import math
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -118,6 +119,8 @@ def measured_metrics(curves: pd.DataFrame) -> list[CurveMetric]:
 
 
 LEGEND_TWO_COLUMN_CHARS = 40  # longer labels than this do not fit two to a row of a 6.2-inch figure
+PANEL_HEIGHT_IN = 3.4
+LEGEND_ROW_IN = 0.2  # one row of the "small" legend font: the figure grows by it, so panels keep their height
 
 
 def plot_learning_curves(curves: pd.DataFrame, jobs: pd.DataFrame, env: str, stem: Path) -> list[Path]:
@@ -126,7 +129,7 @@ def plot_learning_curves(curves: pd.DataFrame, jobs: pd.DataFrame, env: str, ste
     metrics = measured_metrics(curves)
     colors = method_colors(list(curves["method"].unique()))
     with paper_style():
-        fig = Figure(figsize=(6.2, 3.4 * len(metrics)), layout="constrained")
+        fig = Figure(figsize=(6.2, PANEL_HEIGHT_IN * len(metrics)), layout="constrained")
         axes = fig.subplots(len(metrics), 1, sharex=True, squeeze=False)[:, 0]
         for ax, metric in zip(axes, metrics):
             _draw_curves(
@@ -142,6 +145,7 @@ def plot_learning_curves(curves: pd.DataFrame, jobs: pd.DataFrame, env: str, ste
         # below the panels, outside: the curves stay visible and the panels keep the figure's width
         handles, labels = axes[0].get_legend_handles_labels()
         ncols = 1 if max(map(len, labels)) > LEGEND_TWO_COLUMN_CHARS else 2
+        fig.set_size_inches(6.2, PANEL_HEIGHT_IN * len(metrics) + LEGEND_ROW_IN * math.ceil(len(labels) / ncols))
         fig.legend(handles, labels, fontsize="small", loc="outside lower center", ncols=ncols, frameon=False)
         return save_figure(fig, stem)
 
