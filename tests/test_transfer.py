@@ -291,3 +291,28 @@ def test_two_calls_on_one_sweep_folder_keep_their_own_options(sweeps, tmp_path, 
     assert transfer_cli.main([str(sweep), "--methods", "oracle", "--out", str(out)]) == 0
     assert calls == ["first started", ["texb_src0_seed100"], ["oracle_src0_seed100"]]
     assert not list(out.glob(".transfer_conf*"))  # each call removes its own options
+
+
+def test_the_transfer_is_compared_with_the_score_while_learning_by_its_interval():
+    from types import SimpleNamespace
+
+    from irlbench.report.transfer import versus_learning
+
+    def row(low, high, n_runs=5, learning=(0.7, 0.6, 0.8)):  # IQM, CI low, CI high while learning
+        iqm, learning_low, learning_high = learning
+        return SimpleNamespace(
+            ci_low=low,
+            ci_high=high,
+            n_runs=n_runs,
+            n_source_runs=5,
+            learning_iqm_normalized_score=iqm,
+            learning_ci_low=learning_low,
+            learning_ci_high=learning_high,
+        )
+
+    assert versus_learning(row(0.1, 0.59)) == "below the score while learning"
+    assert versus_learning(row(0.81, 0.9)) == "above the score while learning"
+    assert versus_learning(row(0.2, 0.6)) == "like while learning (CIs overlap)"  # touching ends overlap
+    assert versus_learning(row(0.8, 0.9)) == "like while learning (CIs overlap)"
+    assert versus_learning(row(0.1, 0.2, n_runs=2)) == "no comparison (fewer than 3 runs)"
+    assert versus_learning(row(0.1, 0.2, learning=(float("nan"),) * 3)) == "source jobs not found"

@@ -54,11 +54,8 @@ def _variant_sets(labels) -> dict[str, dict[str, str]]:
 def versus_nominal(row) -> str:
     if row.n_runs < stats.MIN_RUNS:
         return f"no comparison (fewer than {stats.MIN_RUNS} shared seeds)"
-    if row.ci_high < row.nominal_ci_low:
-        return "below nominal"
-    if row.ci_low > row.nominal_ci_high:
-        return "above nominal"
-    return "like nominal (CIs overlap)"
+    side = stats.interval_side(row.ci_low, row.ci_high, row.nominal_ci_low, row.nominal_ci_high)
+    return "like nominal (CIs overlap)" if side is None else f"{side} nominal"
 
 
 def _iqm_by_label(jobs: pd.DataFrame, reps: int) -> pd.DataFrame:

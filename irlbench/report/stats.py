@@ -31,6 +31,16 @@ def sample_std(values, axis=None):
     return float(std.item()) if axis is None else np.squeeze(std, axis=axis)
 
 
+def interval_side(low: float, high: float, other_low: float, other_high: float) -> str | None:
+    """Where the interval [low, high] lies against [other_low, other_high]: "below" or "above" where the two do
+    not overlap, None where they do (touching ends overlap)."""
+    if high < other_low:
+        return "below"
+    if low > other_high:
+        return "above"
+    return None
+
+
 def iqm(scores) -> float:
     """Interquartile mean (25% trimmed mean), rliable's definition."""
     scores = np.asarray(scores, np.float64)

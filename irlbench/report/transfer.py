@@ -63,11 +63,8 @@ def versus_learning(row) -> str:
         return "source jobs not found"
     if min(row.n_runs, row.n_source_runs) < stats.MIN_RUNS:
         return f"no comparison (fewer than {stats.MIN_RUNS} runs)"
-    if row.ci_high < row.learning_ci_low:
-        return "below the score while learning"
-    if row.ci_low > row.learning_ci_high:
-        return "above the score while learning"
-    return "like while learning (CIs overlap)"
+    side = stats.interval_side(row.ci_low, row.ci_high, row.learning_ci_low, row.learning_ci_high)
+    return "like while learning (CIs overlap)" if side is None else f"{side} the score while learning"
 
 
 def transfer_table(ok: pd.DataFrame, sources: pd.DataFrame, reps: int = stats.DRAWS) -> pd.DataFrame:
