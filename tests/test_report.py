@@ -416,6 +416,20 @@ def test_ablation_variants_are_labelled_not_pooled():
     )
 
 
+def test_a_setting_that_restates_its_default_makes_no_variant():
+    from irlbench.report.collect import variant_label
+
+    # TEXB's alpha defaults to 0.05; Pendulum's demos to 10 trajectories, TIAGo's to 100
+    assert variant_label("texb", ["env=pendulum", "method=texb", "method.alpha=0.05", "seed=2"]) == "texb"
+    assert variant_label("texb", ["env=pendulum", "method.alpha=0.5", "seed=2"]) == "texb[alpha=0.5]"
+    assert variant_label("gail", ["env=pendulum", "demos.n_trajectories=10", "seed=0"]) == "gail"
+    assert variant_label("gail", ["env=tiago_reach", "demos.n_trajectories=10"]) == "gail[n_trajectories=10]"
+    # the default of the composed config, the experiment's included: smoke records 4 demonstrations
+    assert variant_label("texb", ["experiment=smoke", "demos.n_trajectories=4"]) == "texb"
+    # a setting that no longer composes is kept: the report cannot tell what it restated
+    assert variant_label("texb", ["method.no_such_key=1"]) == "texb[no_such_key=1]"
+
+
 def test_a_shifted_env_variant_is_drawn_in_its_base_colour():
     from irlbench.report.collect import split_env_variant
 

@@ -14,6 +14,7 @@ import pandas as pd
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.config import RESULT_NEUTRAL_KEYS
+from irlbench.report.defaults import restates_default
 from irlbench.report.paths import readable
 
 if TYPE_CHECKING:
@@ -94,7 +95,8 @@ def _changes_results(key: str) -> bool:
 
 def variant_label(method: str, overrides: list[str]) -> str:
     """``method``, plus every command-line setting that can change a result (``texb[alpha=0.2]``,
-    ``oracle[ppo.learning_rate=0.001]``), so that the variants of a sweep are compared, never pooled.
+    ``oracle[ppo.learning_rate=0.001]``), so that the variants of a sweep are compared, never pooled. A setting
+    that restates its default (``method.alpha=0.05`` for TEXB) is no variant: the job is the defaults' job.
     Overrides of a group option (``method=``, ``env=``, ``experiment=``) are the job's identity, except a
     ``method=`` option other than the method's own YAML, which leads the label: ``method=tuned/pendulum/texb``
     gives ``texb[tuned/pendulum]``, so tuned and default configs are compared, never pooled."""
@@ -106,7 +108,7 @@ def variant_label(method: str, overrides: list[str]) -> str:
         key = key.lstrip("+~")
         if key == "method" and value != method:  # another YAML of this method: its defaults differ
             config_option = value.removesuffix(f"/{method}")
-        elif key not in IDENTITY_KEYS and _changes_results(key):
+        elif key not in IDENTITY_KEYS and _changes_results(key) and not restates_default(override, tuple(overrides)):
             settings.append((key.split(".", 1)[1] if key.startswith(SHORT_PREFIXES) else key, value))
     labels = ([config_option] if config_option else []) + [f"{k}={v}" for k, v in sorted(settings)]
     return method if not labels else f"{method}[{', '.join(labels)}]"

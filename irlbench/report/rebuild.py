@@ -1,0 +1,59 @@
+"""``python -m irlbench.report.rebuild REPORT_DIR... | --all``: rebuild committed reports by the command each
+``report.md`` states at its top (``build.regenerate_command``), so that no rebuild command is typed anywhere else."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from irlbench.errors import InputError
+from irlbench.report.__main__ import main as report_main
+
+PREFIX = ["python", "-m", "irlbench.report"]
+MARKER = "Regenerate with:"
+
+
+def recorded_command(report_dir: Path) -> list[str]:
+    """The command at the top of ``report_dir/report.md``, as argv (``python -m irlbench.report ...``)."""
+    path = Path(report_dir) / "report.md"
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InputError(f"{path}: no report to rebuild here ({exc.strerror})") from None
+    _, found, rest = text.partition(MARKER)
+    lines = rest.split("```", 2)
+    argv = shlex.split(lines[1]) if found and len(lines) == 3 else []
+    if argv[:3] != PREFIX:
+        raise InputError(f"{path}: the report states no '{MARKER}' command of the form '{shlex.join(PREFIX)} ...'")
+    return argv
+
+
+def committed_reports(root: Path) -> list[Path]:
+    """Every report folder below ``root`` (those holding a report.md), sorted."""
+    return sorted(p.parent for p in Path(root).glob("*/report.md"))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m irlbench.report.rebuild", description=__doc__.split("\n")[0])
+    parser.add_argument("reports", nargs="*", type=Path, help="report folders, e.g. reports/pendulum")
+    parser.add_argument("--all", type=Path, nargs="?", const=Path("reports"), help="every report below this folder")
+    args = parser.parse_args(argv)
+    folders = [*args.reports, *(committed_reports(args.all) if args.all else [])]
+    if not folders:
+        parser.error("name report folders or give --all")
+    try:
+        commands = [recorded_command(folder) for folder in folders]  # every one checked before any is built
+    except InputError as exc:
+        print(f"irlbench.report.rebuild: {exc}", file=sys.stderr)
+        return 2
+    for command in commands:
+        print(f"$ {shlex.join(command)}", file=sys.stderr)
+        if status := report_main(command[3:]):
+            return status
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
