@@ -3,6 +3,7 @@ produces it runs that command, the README and docs name no other, and ``irlbench
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import shlex
@@ -10,10 +11,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from irlbench.errors import InputError
-from irlbench.report.rebuild import committed_reports, recorded_command
+from irlbench.report.committed import committed_reports, recorded_command
 from tests.conftest import REPO
 
 REPORTS = committed_reports(REPO / "reports")
@@ -87,3 +89,46 @@ def test_rebuild_reads_the_stated_command_and_refuses_a_report_without_one(tmp_p
         recorded_command(tmp_path)
     with pytest.raises(InputError, match="no report to rebuild here"):
         recorded_command(tmp_path / "absent")
+
+
+def _fake_report(folder: Path, env: str, rows: list[tuple[str, float, float, float, int, float]]) -> None:
+    folder.mkdir(parents=True)
+    command = f"python -m irlbench.report reports/data/{folder.name} --out reports/{folder.name} --name {folder.name}"
+    (folder / "report.md").write_text(f"# irlbench report\n\nRegenerate with:\n\n```\n{command}\n```\n")
+    columns = ["env", "method", "n_runs", "n_envs", "iqm_normalized_score", "ci_low", "ci_high"]
+    aggregate = [(env, m, n, 1, iqm, low, high) for m, iqm, low, high, n, _ in rows] + [("all", "texb", 9, 2, 0, 0, 0)]
+    pd.DataFrame(aggregate, columns=columns).to_csv(folder / "aggregate.csv", index=False)
+    final = pd.DataFrame([(env, m, s) for m, *_, s in rows], columns=["env", "method", "success_rate_mean"])
+    final.to_csv(folder / "final_performance.csv", index=False)
+
+
+def test_the_index_has_a_row_per_env_and_label_and_the_command_of_each_report(tmp_path):
+    from irlbench.report.index import render
+
+    _fake_report(
+        tmp_path / "beta",
+        "tiago_reach",
+        [("texb", 0.826, 0.741, 0.834, 5, 0.04), ("oracle", 1.07, 1.04, 1.11, 5, 0.94)],
+    )
+    _fake_report(tmp_path / "alpha", "halfcheetah", [("gail[use_action=true]", 0.9634, 0.9, 1.0, 5, math.nan)])
+    text = render(tmp_path)
+    rows = [line for line in text.splitlines() if line.startswith("| [")]
+    assert (
+        rows[0] == "| [alpha](alpha/report.md) | halfcheetah | `gail[use_action=true]` | 0.96 [0.90, 1.00] | n/a | 5 |"
+    )
+    assert rows[1] == "| [beta](beta/report.md) | tiago_reach | `texb` | 0.83 [0.74, 0.83] | 0.04 | 5 |"
+    assert (
+        "| [beta](beta/report.md) | `python -m irlbench.report reports/data/beta --out reports/beta --name beta` |"
+        in rows
+    )
+    assert len(rows) == 3 + 2  # the all-env row is no row of its own
+    with pytest.raises(InputError, match="no report folder"):
+        render(tmp_path / "alpha")
+
+
+def test_the_committed_index_is_what_the_committed_reports_give():
+    from irlbench.report.index import FILENAME, render
+
+    assert (REPO / "reports" / FILENAME).read_text() == render(REPO / "reports"), (
+        "reports/README.md is stale: python -m irlbench.report.index"
+    )
