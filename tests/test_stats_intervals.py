@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from irlbench.report import intervals
-from irlbench.report.intervals import bootstrap_interval, multisets, weighted_percentile
+from irlbench.report.intervals import bootstrap_interval, multisets, outer_percentiles, weighted_percentile
 from irlbench.report.stats import aggregate_iqm, improvement_of_resamples, iqm_of_resamples
 
 
@@ -19,11 +19,33 @@ def mean_of_resamples(strata):
 
 
 def test_exact_bootstrap_of_two_runs_by_hand():
-    # resamples of (1, 4): (1,1) (1,4) (4,1) (4,4), means 1, 2.5, 2.5, 4 (sorted), N = 4 equally likely
-    # 2.5th percentile: position 0.025 * 3 = 0.075 -> 1 + 0.075 * 1.5; 97.5th: 2.925 -> 2.5 + 0.925 * 1.5
+    # resamples of (1, 4): (1,1) (1,4) (4,1) (4,4), means 1, 2.5, 2.5, 4, N = 4 equally likely; 1 and 4 carry
+    # 25 % each, more than the 2.5 % tail, so no end moves inside them (interpolated: 1.1125 and 3.8875)
     interval = bootstrap_interval([np.array([4.0, 1.0])], mean_of_resamples)
     assert interval.exact and interval.point == pytest.approx(2.5)
-    assert interval.low == pytest.approx(1.1125) and interval.high == pytest.approx(3.8875)
+    assert (interval.low, interval.high) == (1.0, 4.0)
+
+
+def test_outer_percentiles_stop_at_attainable_values_with_at_most_the_tail_beyond():
+    # sorted: -1 (count 5), 2 (1), 3 (2), 7 (3), 11 in all: 5 lie below 2 and 6 below 3; 3 lie above 3, 5 above 2
+    values, counts = np.array([3.0, -1.0, 2.0, 7.0]), np.array([2, 5, 1, 3])
+    assert outer_percentiles(values, counts, 2.5) == (-1.0, 7.0)
+    assert outer_percentiles(values, counts, 40.0) == (-1.0, 3.0)  # 4.4 allowed beyond each end
+    assert outer_percentiles(values, counts, 100 * 5 / 11) == (2.0, 2.0)  # exactly the tail beyond: allowed
+
+
+def test_an_interval_of_three_runs_is_at_least_as_wide_as_a_drawn_bootstrap():
+    scores = np.array([0.42, 0.61, 0.55])
+    rng = np.random.default_rng(0)
+    drawn = scores[rng.integers(0, 3, (200_000, 3))].mean(axis=1)
+    drawn_low, drawn_high = np.percentile(drawn, [2.5, 97.5])
+    every = np.array([scores[list(idx)] for idx in itertools.product(range(3), repeat=3)]).mean(axis=1)
+    interpolated_low, interpolated_high = np.percentile(every, [2.5, 97.5])  # the former exact interval
+    interval = bootstrap_interval([scores], mean_of_resamples)
+    tolerance = 1e-3  # the drawn ends' own noise is far smaller: min and max carry 1/27 each, beyond 2.5 %
+    assert interval.exact and interval.low <= drawn_low + tolerance and interval.high >= drawn_high - tolerance
+    assert interpolated_low > drawn_low + 0.01 and interpolated_high < drawn_high - 0.01
+    assert (interval.low, interval.high) == pytest.approx((0.42, 0.61))  # the range of the resample means
 
 
 def test_multisets_weigh_the_ordered_resamples_they_stand_for():
@@ -60,10 +82,10 @@ def test_drawn_intervals_are_seeded_by_the_scores_alone(monkeypatch):
 
 def test_probability_of_improvement_by_hand():
     # x = (1, 0.8, 0), y = (0.5): point 2/3. Over the 27 resamples of x, P = (picks from {1, 0.8}) / 3:
-    # 0 once, 1/3 six times, 2/3 twelve, 1 eight; 2.5th percentile at position 0.65: 0.65 * 1/3; 97.5th: 1
+    # 0 once (3.7 % of them, more than the 2.5 % tail), ..., 1 eight times: the interval [0, 1]
     interval = bootstrap_interval([np.array([1.0, 0.8, 0.0]), np.array([0.5])], improvement_of_resamples)
     assert interval.point == pytest.approx(2 / 3)
-    assert interval.low == pytest.approx(0.65 / 3) and interval.high == pytest.approx(1.0)
+    assert (interval.low, interval.high) == (0.0, 1.0)
     ties = bootstrap_interval([np.array([0.5, 0.5])], lambda strata: improvement_of_resamples([strata[0], strata[0]]))
     assert ties.point == pytest.approx(0.5)  # a tie counts one half
 

@@ -9,8 +9,18 @@ by the report, its other methods or the order of its inputs), so the same data g
 in every table and every report.
 
 The interval: the 2.5th and 97.5th percentiles of the statistic over the (enumerated or drawn)
-resamples, with numpy's default linear interpolation between order statistics of the equally likely
-ordered resamples.
+resamples, each ordered resample equally likely.
+
+- Every stratum with at least ``SMALL_N + 1`` runs: numpy's default linear interpolation between order
+  statistics.
+- A stratum of at most ``SMALL_N`` runs: no interpolation (the inverted CDF, ``outer_percentiles``). The
+  low end is the largest attainable resample value with at most 2.5 % of the resamples below it, the high
+  end the smallest with at most 2.5 % above it, so at least 95 % of the resamples lie inside. With so few
+  runs the statistic takes few values, each with a large share of the resamples (at n = 3 the extremes
+  carry 1/27 each): interpolating between them puts both ends at values no resample attains, inside
+  [min, max] and narrower than a drawn bootstrap gives. At n = 3 the interval is the range of the
+  statistic over the resamples. No interval is also an option there; this one is kept because it is
+  conservative, and every verdict that compares two intervals needs ``stats.MIN_INTERVAL_RUNS`` runs anyway.
 """
 
 from __future__ import annotations
@@ -27,6 +37,7 @@ import numpy as np
 EXACT_LIMIT = 100_000  # distinct resamples (multisets over all strata) enumerated exactly; beyond, seeded draws
 DRAWS = 50_000  # resamples drawn beyond EXACT_LIMIT: enough that the reported two decimals do not move
 CONFIDENCE = 0.95
+SMALL_N = 4  # strata of at most this many runs: percentiles without interpolation (module docstring)
 
 
 def method_note(draws: int = DRAWS) -> str:
@@ -34,7 +45,9 @@ def method_note(draws: int = DRAWS) -> str:
     return (
         f"stratified percentile bootstrap, exact (every resample of each method's runs per env enumerated) "
         f"where at most {EXACT_LIMIT:,} distinct resamples exist, else {draws:,} resamples drawn with a seed "
-        "computed from the scores compared"
+        f"computed from the scores compared; 2.5th and 97.5th percentiles interpolated linearly, except where a "
+        f"method has at most {SMALL_N} runs on an env: there without interpolation (inverted CDF: each end is a "
+        "value some resample attains, with at most 2.5% of the resamples beyond it)"
     )
 
 
@@ -87,6 +100,18 @@ def weighted_percentile(values: np.ndarray, counts: np.ndarray, q: float) -> flo
     return low + (position - below) * (at(min(below + 1, int(cumulative[-1]) - 1)) - low)
 
 
+def outer_percentiles(values: np.ndarray, counts: np.ndarray, tail: float) -> tuple[float, float]:
+    """The percentiles ``tail`` and ``100 - tail`` of ``np.repeat(values, counts)`` without interpolation:
+    the largest value with at most ``tail`` % of the counts below it, and the smallest with at most
+    ``tail`` % above it (both values of ``values``)."""
+    order = np.argsort(values, kind="stable")
+    values, counts = values[order], counts[order]
+    allowed = tail / 100.0 * counts.sum() * (1 + 1e-12)  # a share of exactly ``tail`` % is allowed
+    below = np.cumsum(counts) - counts  # counts strictly below each value (ties: at the first of them)
+    above = counts.sum() - np.cumsum(counts)  # counts strictly above (ties: at the last of them)
+    return float(values[below <= allowed].max()), float(values[above <= allowed].min())
+
+
 def _exact_resamples(strata: list[np.ndarray]) -> tuple[list[np.ndarray], np.ndarray]:
     tables = [multisets(len(s)) for s in strata]
     grid = np.indices([len(rows) for rows, _ in tables]).reshape(len(strata), -1)
@@ -110,6 +135,8 @@ def bootstrap_interval(strata: list[np.ndarray], statistic: Statistic, draws: in
     resampled, counts = _exact_resamples(strata) if exact else _drawn_resamples(strata, draws)
     values = statistic(resampled)
     tail = (1.0 - CONFIDENCE) / 2 * 100
-    return Interval(
-        point, weighted_percentile(values, counts, tail), weighted_percentile(values, counts, 100 - tail), exact
-    )
+    if min(len(s) for s in strata) <= SMALL_N:
+        low, high = outer_percentiles(values, counts, tail)
+    else:
+        low, high = weighted_percentile(values, counts, tail), weighted_percentile(values, counts, 100 - tail)
+    return Interval(point, low, high, exact)
