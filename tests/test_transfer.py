@@ -314,5 +314,5 @@ def test_the_transfer_is_compared_with_the_score_while_learning_by_its_interval(
     assert versus_learning(row(0.81, 0.9)) == "above the score while learning"
     assert versus_learning(row(0.2, 0.6)) == "like while learning (CIs overlap)"  # touching ends overlap
     assert versus_learning(row(0.8, 0.9)) == "like while learning (CIs overlap)"
-    assert versus_learning(row(0.1, 0.2, n_runs=2)) == "no comparison (fewer than 3 runs)"
+    assert versus_learning(row(0.1, 0.2, n_runs=4)) == "too few runs (fewer than 5 on a side)"
     assert versus_learning(row(0.1, 0.2, learning=(float("nan"),) * 3)) == "source jobs not found"

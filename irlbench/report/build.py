@@ -172,8 +172,8 @@ def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
             second = learned.iloc[1]
             overlap = best.ci_low <= second.ci_high
             comparison = (
-                "too few runs to compare intervals with"
-                if min(best.n_runs, second.n_runs) < stats.MIN_RUNS
+                f"{stats.TOO_FEW_RUNS} (fewer than {stats.MIN_INTERVAL_RUNS}) to compare intervals with"
+                if min(best.n_runs, second.n_runs) < stats.MIN_INTERVAL_RUNS
                 else f"its CI {'overlaps' if overlap else 'does not overlap'} that of"
             )
             line += (
@@ -234,7 +234,6 @@ def _recovery_summary(reward_recovery: pd.DataFrame) -> list[str]:
     return lines
 
 
-FEW_RUNS = 5  # below this many seeds per cell, bootstrap intervals understate the uncertainty
 PROTOCOL_CHANGES = {  # what each evaluation protocol version changed (irlbench.evaluation, docs/protocol.md)
     2: "fixed the evaluation episodes and put every method in one training loop",
     3: "gave each seed its own evaluation episodes and 50 final episodes, reference levels on the final ones",
@@ -244,12 +243,12 @@ PROTOCOL_CHANGES = {  # what each evaluation protocol version changed (irlbench.
 def _data_warnings(jobs: pd.DataFrame) -> list[str]:
     lines = []
     runs = ok_jobs(jobs).groupby(["env", "method"]).size()
-    few = runs[runs < FEW_RUNS]
+    few = runs[runs < stats.MIN_INTERVAL_RUNS]
     if len(few):
         cells = ", ".join(f"{method} on {env} (n={n})" for (env, method), n in few.items())
         lines.append(
-            f"Warning: fewer than {FEW_RUNS} finished runs for {cells}; with so few runs the bootstrap "
-            "intervals understate the uncertainty."
+            f"Warning: fewer than {stats.MIN_INTERVAL_RUNS} finished runs for {cells}; with so few runs the "
+            "bootstrap intervals understate the uncertainty, and no verdict compares them."
         )
     if jobs["experiment"].nunique() > 1:
         pooled = ", ".join(sorted(jobs["experiment"].unique()))
@@ -512,6 +511,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         references=[f"`{label}`" for label in REFERENCE_LABELS],
         claims_files=[(env, readable(path), revision) for env, path, revision in tables.claims_files],
         min_runs=stats.MIN_RUNS,
+        min_interval_runs=stats.MIN_INTERVAL_RUNS,
         picture_methods=pictures.PICTURE_METHODS,
         pictures=figures["pictures"],
         robustness_lines=robustness.half_score_lines(tables.robustness),

@@ -10,7 +10,7 @@ better rank).
 
 Rules, fixed before the first training-under-noise job ran: *the ranking holds* in an env when every member
 keeps its rank, else the moves are listed; per member, *below* / *above nominal* when the two CIs do not
-overlap, else *like nominal*; no comparison with fewer than ``stats.MIN_RUNS`` shared seeds. A set needs two
+overlap, else *like nominal*; *too few runs* with fewer than ``stats.MIN_INTERVAL_RUNS`` shared seeds. A set needs two
 members, or a rank says nothing.
 """
 
@@ -52,8 +52,8 @@ def _variant_sets(labels) -> dict[str, dict[str, str]]:
 
 
 def versus_nominal(row) -> str:
-    if row.n_runs < stats.MIN_RUNS:
-        return f"no comparison (fewer than {stats.MIN_RUNS} shared seeds)"
+    if row.n_runs < stats.MIN_INTERVAL_RUNS:
+        return f"{stats.TOO_FEW_RUNS} (fewer than {stats.MIN_INTERVAL_RUNS} shared seeds)"
     side = stats.interval_side(row.ci_low, row.ci_high, row.nominal_ci_low, row.nominal_ci_high)
     return "like nominal (CIs overlap)" if side is None else f"{side} nominal"
 

@@ -15,7 +15,11 @@ from irlbench.report.collect import is_reference
 from irlbench.report.intervals import DRAWS, bootstrap_interval
 
 TARGET_METHOD = "texb"
-MIN_RUNS = 3  # below this, no verdict is stated: a bootstrap of 1-2 runs has a degenerate CI
+MIN_RUNS = 3  # below this many runs of a method, no verdict is stated (claims, summary): docs/protocol.md
+# below this many runs on either side, no verdict compares two intervals: with fewer the bootstrap interval
+# understates the uncertainty (at n = 3 it is the range of the statistic over the resamples)
+MIN_INTERVAL_RUNS = 5
+TOO_FEW_RUNS = "too few runs"
 ALL_ENVS = "all"
 STD_DDOF = 1  # every std over seeds in tables and figures is the sample standard deviation
 STD_NOTE = f"std: sample standard deviation over seeds, ddof = {STD_DDOF}"
@@ -33,7 +37,8 @@ def sample_std(values, axis=None):
 
 def interval_side(low: float, high: float, other_low: float, other_high: float) -> str | None:
     """Where the interval [low, high] lies against [other_low, other_high]: "below" or "above" where the two do
-    not overlap, None where they do (touching ends overlap)."""
+    not overlap, None where they do (touching ends overlap). A verdict drawn from it needs
+    ``MIN_INTERVAL_RUNS`` runs behind each interval."""
     if high < other_low:
         return "below"
     if low > other_high:

@@ -5,7 +5,8 @@ learning it. The oracle's transfer, ``transfer[oracle]``, is PPO on the true sta
 Verdict rule (``verdict``): a reward *transfers* when the transfer IQM normalized score's 95% CI lower
 bound is above 0 (fresh agents clearly beat the random policy), and *does not transfer* otherwise;
 no verdict with fewer than ``stats.MIN_RUNS`` transfer runs. Against the score while learning: *below* /
-*above* when the two CIs do not overlap, else *like while learning*.
+*above* when the two CIs do not overlap, else *like while learning*; *too few runs* with fewer than
+``stats.MIN_INTERVAL_RUNS`` transfer or source runs.
 """
 
 from __future__ import annotations
@@ -61,8 +62,8 @@ def verdict(row) -> str:
 def versus_learning(row) -> str:
     if pd.isna(row.learning_iqm_normalized_score):
         return "source jobs not found"
-    if min(row.n_runs, row.n_source_runs) < stats.MIN_RUNS:
-        return f"no comparison (fewer than {stats.MIN_RUNS} runs)"
+    if min(row.n_runs, row.n_source_runs) < stats.MIN_INTERVAL_RUNS:
+        return f"{stats.TOO_FEW_RUNS} (fewer than {stats.MIN_INTERVAL_RUNS} on a side)"
     side = stats.interval_side(row.ci_low, row.ci_high, row.learning_ci_low, row.learning_ci_high)
     return "like while learning (CIs overlap)" if side is None else f"{side} the score while learning"
 
