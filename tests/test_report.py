@@ -237,7 +237,7 @@ def test_curve_statistics_on_a_hand_curve():
     assert got["initial_score"] == pytest.approx(0.1)  # step 0, not the first row given (step 300)
     assert math.isnan(job_curve_stats(curve[curve["timesteps"] > 0], -100.0, 0.0)["initial_score"])  # no step 0
     never = job_curve_stats(curve.assign(eval_return_mean=-60.0), -100.0, 0.0)
-    assert math.isnan(never["steps_to_threshold"]) and never["early_dip"] == 0 and never["late_drops"] == 0
+    assert math.isinf(never["steps_to_threshold"]) and never["early_dip"] == 0 and never["late_drops"] == 0
     assert never["largest_fall"] == 0 and never["final_below_peak"] == 0
     ok = pd.DataFrame(
         {"env": "e", "method": "m", "path": ["a", "b"], "random_return_mean": -100.0, "expert_return_mean": 0.0}
@@ -245,7 +245,7 @@ def test_curve_statistics_on_a_hand_curve():
     curves = pd.concat([curve.assign(path="a"), curve.assign(path="b", eval_return_mean=-60.0)])
     table = curve_statistics(per_job_curve_stats(curves, ok))
     row = table.iloc[0]
-    assert (row.n, row.n_reached, row.steps_to_threshold_median) == (2, 1, 300)
+    assert (row.n, row.n_reached, row.steps_to_threshold_median) == (2, 1, math.inf)  # 300 and never
     assert row.final_score_std == pytest.approx(np.std([0.85, 0.4], ddof=1))
     assert (row.initial_score_min, row.initial_score_mean, row.initial_score_max) == pytest.approx((0.1, 0.25, 0.4))
 

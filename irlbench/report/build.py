@@ -346,10 +346,10 @@ def _curve_stats_view(table: pd.DataFrame) -> pd.DataFrame:
             "env": table["env"],
             "method": table["method"],
             "n": table["n"],
-            f"steps to {curve_stats.THRESHOLD:g} (median)": [
-                "n/a" if pd.isna(v) else f"{v:,.0f}" for v in table["steps_to_threshold_median"]
+            f"steps to {curve_stats.THRESHOLD:g} (median, reached)": [
+                curve_stats.steps_text(*row)
+                for row in zip(table["steps_to_threshold_median"], table["n_reached"], table["n"])
             ],
-            "reached": [f"{r}/{n}" for r, n in zip(table["n_reached"], table["n"])],
             f"score at {curve_stats.EARLY_FRACTION:.0%} of budget": [
                 _pm(m, s) for m, s in zip(table["early_score_mean"], table["early_score_std"])
             ],
@@ -432,9 +432,10 @@ def _env_variants_view(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def _claims_view(table: pd.DataFrame) -> pd.DataFrame:
-    return table[["env", "variant_set", "figure", "quote", "quantity", "values", "verdict", "reason"]].rename(
-        columns={"variant_set": "variant set", "quote": "statement"}
-    )
+    view = table[["env", "variant_set", "figure", "quote", "quantity", "values", "verdict", "reason"]].copy()
+    postdate = ~table["rules_predate_jobs"].astype(bool)
+    view.loc[postdate, "verdict"] = view.loc[postdate, "verdict"] + " (rules postdate these jobs)"
+    return view.rename(columns={"variant_set": "variant set", "quote": "statement"})
 
 
 def _ci_or_na(low, high) -> str:

@@ -14,7 +14,9 @@ Rule kinds (``kind``):
   the ``more`` direction) if given, and stays below its own ``confirmed.below_own`` quantity if given.
   Contradicted on any condition listed in ``contradicted``: ``ranks_last``; ``misses_at_least`` (the
   value does not clear ``confirmed.at_least``); ``beaten_beyond_spread`` (another method shows more by
-  more than sqrt(s_subject^2 + s_other^2), the two methods' stds over seeds). Otherwise neither.
+  more than sqrt(s_subject^2 + s_other^2), the two methods' stds over seeds). Otherwise neither. The rank
+  is 1 + the methods that show it strictly more; a tie confirms nothing (the rank must hold with ties
+  counted against the subject) and contradicts nothing (``ranks_last``: strictly behind every other).
 - ``matches``: the subject's final IQM interval against each compared method's: confirmed when it
   overlaps or lies above every one, contradicted when it lies below any one.
 - ``all_within``: every compared method's value inside ``range``: confirmed when all are, contradicted
@@ -26,6 +28,7 @@ from __future__ import annotations
 import math
 import subprocess
 from dataclasses import dataclass, field, replace
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -35,8 +38,8 @@ import yaml
 from irlbench.algos.transfer import TRANSFER
 from irlbench.errors import InputError
 from irlbench.report.collect import REFERENCE_METHOD
-from irlbench.report.curve_stats import EARLY_FRACTION, THRESHOLD
-from irlbench.report.stats import sample_std
+from irlbench.report.curve_stats import EARLY_FRACTION, THRESHOLD, steps_text
+from irlbench.report.stats import MIN_INTERVAL_RUNS, MIN_RUNS, TOO_FEW_RUNS, sample_std
 
 CONFIRMED, CONTRADICTED, NEITHER = "confirmed", "contradicted", "neither"
 KINDS = ("ranks", "matches", "all_within")
@@ -53,6 +56,7 @@ COLUMNS = [
     "verdict",
     "reason",
     "rules_revision",
+    "rules_predate_jobs",
 ]
 
 
@@ -112,6 +116,7 @@ class Value:
     spread: float = math.nan  # std over seeds of the per-job values (``mean`` quantities)
     ci_low: float = math.nan
     ci_high: float = math.nan
+    reached: tuple[int, int] | None = None  # (jobs that reached the threshold, jobs): ``median_reached``
 
 
 # -- the rules file ------------------------------------------------------------------------------------
@@ -225,17 +230,16 @@ def method_values(quantity: str, per_job: pd.DataFrame, aggregate: pd.DataFrame)
             values[label] = Value(float(np.mean(column)), spread=sample_std(column))
         elif spec.summary == "std":
             values[label] = Value(sample_std(column))
-        else:  # median over the jobs that reached it; a method none of whose jobs did ranks slowest
-            reached = column[~np.isnan(column)]
-            values[label] = Value(float(np.median(reached)) if len(reached) else math.inf)
+        else:  # median over every job, one that never reached it infinite (as curve_stats.curve_statistics)
+            values[label] = Value(float(np.median(column)), reached=(int(np.isfinite(column).sum()), len(column)))
     return values
 
 
 def _fmt(value: Value) -> str:
+    if value.reached is not None:
+        return steps_text(value.value, *value.reached)
     if not math.isnan(value.ci_low):
         return f"{value.value:.2f} [{value.ci_low:.2f}, {value.ci_high:.2f}]"
-    if math.isinf(value.value):
-        return "never"
     return f"{value.value:,.0f}" if abs(value.value) >= 1000 else f"{value.value:.3g}"
 
 
@@ -244,16 +248,23 @@ def _shows_more(rule: Rule, a: float, b: float) -> bool:
 
 
 def _ranks(rule: Rule, subject: str, values: dict[str, Value], own: dict[str, Value]) -> tuple[str, str]:
+    """Rank = 1 + the methods that show it strictly more; a tie is a tie both ways: it neither confirms (the
+    subject must hold its rank with every tie counted against it) nor makes it last (strictly behind all)."""
     mine = values[subject]
     ranking = sorted(values, key=lambda m: values[m].value, reverse=rule.more == "higher")
-    rank = 1 + sum(not _shows_more(rule, mine.value, values[m].value) for m in values if m != subject)  # ties: behind
+    others = [m for m in ranking if m != subject]
+    ahead = [m for m in others if _shows_more(rule, values[m].value, mine.value)]
+    tied = [m for m in others if m not in ahead and not _shows_more(rule, mine.value, values[m].value)]
+    rank = 1 + len(ahead)
     clears = rule.at_least is None or not _shows_more(rule, rule.at_least, mine.value)
     below_own = rule.below_own is None or mine.value < own[subject].value
-    where = f"{subject} ranks {rank} of {len(values)} ({rule.more} shows it more; a tie ranks behind)"
-    if rank <= rule.rank and clears and below_own:
+    ties = f", tied with {', '.join(tied)}" if tied else ""
+    where = f"{subject} ranks {rank} of {len(values)}{ties} ({rule.more} shows it more)"
+    holds_rank = rank + len(tied) <= rule.rank
+    if holds_rank and clears and below_own:
         return CONFIRMED, where
     reasons = []
-    if "ranks_last" in rule.contradicted and rank == len(values):
+    if "ranks_last" in rule.contradicted and len(ahead) == len(others):
         reasons.append("it ranks last")
     if "misses_at_least" in rule.contradicted and not clears:
         reasons.append(f"its value misses {rule.at_least:g}")
@@ -269,7 +280,7 @@ def _ranks(rule: Rule, subject: str, values: dict[str, Value], own: dict[str, Va
             reasons.append(f"{', '.join(beyond)} beyond the two stds over seeds")
     if reasons:
         return CONTRADICTED, f"{where}; {'; '.join(reasons)}"
-    unmet = [f"rank <= {rule.rank}" if rank > rule.rank else None]
+    unmet = [None if holds_rank else f"rank <= {rule.rank}" + (" without a tie" if rank <= rule.rank else "")]
     unmet += [f"at least {rule.at_least:g}" if not clears else None]
     unmet += [f"below its own {rule.below_own} ({_fmt(own[subject])})" if not below_own else None]
     return NEITHER, f"{where}; not met: {', '.join(u for u in unmet if u)}"
@@ -321,12 +332,39 @@ def rules_files(envs: list[str], folder: Path) -> list[tuple[str, Path, str]]:
     return [(env, path, rules_revision(path)) for env, path in paths if path.is_file()]
 
 
+def rules_predate_jobs(rules_file: Path, rules_commit: str, job_revisions) -> bool:
+    """Whether every job's git revision (a "+dirty" suffix stripped) descends from ``rules_commit`` in the
+    repository that holds ``rules_file``: the rules were fixed before the jobs ran. "unknown", "uncommitted"
+    and a commit git does not know there (a shallow clone) count as not descending."""
+    repository = Path(rules_file).resolve().parent
+    return all(_descends(repository, rules_commit, str(r).removesuffix("+dirty")) for r in set(job_revisions))
+
+
+@cache  # one git call per (rules commit, job revision): a report has hundreds of rows and a few revisions
+def _descends(repository: Path, ancestor: str, revision: str) -> bool:
+    if "uncommitted" in (ancestor, revision) or revision in ("unknown", ""):
+        return False
+    try:
+        proc = subprocess.run(
+            ["git", "merge-base", "--is-ancestor", ancestor, revision], cwd=repository, capture_output=True, check=False
+        )
+    except OSError:  # no git executable
+        return False
+    return proc.returncode == 0  # 1: not an ancestor; 128: a commit this repository does not know
+
+
 def claims_table(ok: pd.DataFrame, per_job: pd.DataFrame, aggregate: pd.DataFrame, folder: Path) -> pd.DataFrame:
     """Every rule of ``folder/<env>.yaml`` for every env of ``ok`` that has one, on every variant set that
-    holds the rule's subject and at least one other compared method; columns ``COLUMNS``."""
+    holds the rule's subject and at least one other compared method; columns ``COLUMNS``.
+
+    The verdict is "too few runs" where a compared method has fewer than ``stats.MIN_RUNS`` finished jobs
+    (``stats.MIN_INTERVAL_RUNS`` for ``matches``, which compares intervals). ``rules_predate_jobs``: whether
+    every judged job (the compared methods' jobs; ``ok``'s ``git_revision``, "unknown" where it has none)
+    descends from the rules file's commit (``rules_predate_jobs``)."""
     rows = []
     for env, path, revision in rules_files(list(ok["env"].unique()), folder):
         learned = _learned(ok[ok["env"] == env])
+        runs = learned["method"].value_counts()
         for suffix, labels in variant_sets(learned).items():
             for rule in load_rules(path):
                 names = [m for m in (rule.methods or labels) if m in labels]
@@ -341,7 +379,14 @@ def claims_table(ok: pd.DataFrame, per_job: pd.DataFrame, aggregate: pd.DataFram
                 own = method_values(rule.below_own, env_jobs, env_aggregate) if rule.below_own else None
                 subject = labels.get(rule.subject) if rule.subject else None
                 named_rule = rule if subject is None else replace(rule, subject=subject)
-                outcome, reason = verdict(named_rule, values, own)
+                needed = MIN_INTERVAL_RUNS if rule.kind == "matches" else MIN_RUNS
+                few = [f"{m} ({runs.get(m, 0)})" for m in compared if m in values and runs.get(m, 0) < needed]
+                if few:
+                    outcome, reason = TOO_FEW_RUNS, f"fewer than {needed} runs: {', '.join(few)}"
+                else:
+                    outcome, reason = verdict(named_rule, values, own)
+                judged = learned[learned["method"].isin(compared)]
+                revisions = judged.get("git_revision", ["unknown"])
                 rows.append(
                     {
                         "env": env,
@@ -355,6 +400,7 @@ def claims_table(ok: pd.DataFrame, per_job: pd.DataFrame, aggregate: pd.DataFram
                         "verdict": outcome,
                         "reason": reason,
                         "rules_revision": revision,
+                        "rules_predate_jobs": rules_predate_jobs(path, revision, revisions),
                     }
                 )
     return pd.DataFrame(rows, columns=COLUMNS)

@@ -5,6 +5,8 @@ variance) can be checked against. Per job, the curve is its normalized score at 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 
@@ -36,7 +38,7 @@ CURVE_COLUMNS = [
 def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: float) -> dict:
     """One job's curve (its metrics.csv rows, sorted by timesteps):
 
-    - ``steps_to_threshold``: first evaluation step with normalized score >= THRESHOLD (NaN: never);
+    - ``steps_to_threshold``: first evaluation step with normalized score >= THRESHOLD (inf: never);
     - ``early_score``: the score at the evaluation nearest to EARLY_FRACTION of the last step;
     - ``early_dip``: how far the score falls below its start in the first half, max(0, s_0 - min s_t);
     - ``late_drops``: the sum of the score's decreases between consecutive evaluations in the second
@@ -54,7 +56,7 @@ def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: floa
     late = score[second_half]
     per_step = curve["eval_reward_per_step"].to_numpy(np.float64) if "eval_reward_per_step" in curve else None
     return {
-        "steps_to_threshold": steps[reached[0]] if len(reached) else np.nan,
+        "steps_to_threshold": steps[reached[0]] if len(reached) else np.inf,
         "early_score": score[np.argmin(np.abs(steps - EARLY_FRACTION * steps[-1]))],
         "early_dip": max(0.0, score[0] - score[first_half].min()),
         "late_drops": float(np.clip(late[:-1] - late[1:], 0.0, None).sum()),
@@ -65,6 +67,12 @@ def job_curve_stats(curve: pd.DataFrame, random_level: float, expert_level: floa
         "final_reward_per_step": per_step[-1] if per_step is not None else np.nan,
         "final_score": score[-1],
     }
+
+
+def steps_text(median: float, n_reached: int, n: int) -> str:
+    """A median of steps to THRESHOLD as printed, with how many runs got there: "53,248 (9/10)",
+    "never (4/10)" where the median is infinite."""
+    return f"{'never' if math.isinf(median) else f'{median:,.0f}'} ({n_reached}/{n})"
 
 
 def per_job_curve_stats(curves: pd.DataFrame, ok: pd.DataFrame) -> pd.DataFrame:
@@ -80,16 +88,17 @@ def per_job_curve_stats(curves: pd.DataFrame, ok: pd.DataFrame) -> pd.DataFrame:
 
 def curve_statistics(per_job: pd.DataFrame) -> pd.DataFrame:
     """Per env and method (columns ``CURVE_COLUMNS``) of ``per_job`` (``per_job_curve_stats``): n jobs with a
-    curve, the median steps to THRESHOLD over the jobs that reached it (and how many did), the early score
-    (mean, std), the mean early dip, late drops, largest fall and final distance below the peak, the mean
-    initial score and its range over jobs, the mean initial and final reward per step, and the std of the final
-    score over seeds."""
+    curve; ``steps_to_threshold_median``, the median steps to THRESHOLD over every job, a job that never
+    reached it counted as infinite (so the column holds inf, written "inf" in the CSV, where at least half
+    never did), and ``n_reached``, how many did; the early score (mean, std), the mean early dip, late drops,
+    largest fall and final distance below the peak, the mean initial score and its range over jobs, the mean
+    initial and final reward per step, and the std of the final score over seeds."""
     if per_job.empty:
         return pd.DataFrame(columns=CURVE_COLUMNS)
     table = per_job.groupby(["env", "method"], sort=True).agg(
         n=("early_score", "size"),
-        steps_to_threshold_median=("steps_to_threshold", "median"),
-        n_reached=("steps_to_threshold", "count"),
+        steps_to_threshold_median=("steps_to_threshold", lambda steps: float(np.median(steps))),
+        n_reached=("steps_to_threshold", lambda steps: int(np.isfinite(steps).sum())),
         early_score_mean=("early_score", "mean"),
         early_score_std=("early_score", sample_std),
         early_dip_mean=("early_dip", "mean"),
