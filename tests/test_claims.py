@@ -94,6 +94,11 @@ claims:
     assert claims_table(ok, per_job, aggregate, tmp_path).iloc[0].verdict == "contradicted"
 
 
+def one(fields: str) -> str:
+    """A rules file of one claim with ``fields`` besides its id, figure and quote."""
+    return f"claims:\n  - {{id: a, figure: F, quote: q, {fields}}}"
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
@@ -107,6 +112,23 @@ claims:
             "contradicted: unknown never",
         ),
         ("claims: [a: b", "not valid YAML"),
+        (one("kind: competitive, quantity: final_iqm, subject: texb"), "kind competitive needs against"),
+        (
+            one("kind: outperforms, quantity: early_score, subject: x, against: [y]"),
+            "quantity final_iqm goes with kinds matches, competitive, outperforms",
+        ),
+        (
+            one("kind: exceeds, quantity: final_score_std, subjects: [x], against: [y]"),
+            "kind exceeds needs a quantity with a spread over seeds",
+        ),
+        (
+            one(
+                "kind: published, quantity: final_return, subject: x, published: {value: 1, spread: 1, n: 9, source: s}"
+            ),
+            "kind published needs published: {min_runs, n, source, spread, value}",
+        ),
+        (one("quantity: early_score, subject: 'texb[features=task]'"), "labels with a bracket go in kinds competitive"),
+        (one("quantity: reward_recovery_epic, subject: x, against: [y]"), "kind ranks takes no against"),
     ],
 )
 def test_a_rules_file_off_the_schema_is_a_one_line_error(tmp_path, text, message):
@@ -117,10 +139,172 @@ def test_a_rules_file_off_the_schema_is_a_one_line_error(tmp_path, text, message
     assert "\n" not in str(error.value) and str(path) in str(error.value)
 
 
+COMMITTED = {"pendulum": 10, "tiago_reach": 11, "tiago_push": 3, "halfcheetah": 3}  # env -> its number of rules
+PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper" / "texb-irl.txt"  # read-only, beside the worktrees
+
+
 def test_the_committed_rules_files_follow_the_schema(tmp_path):
-    for env in ("pendulum", "tiago_reach"):
+    for env, n_rules in COMMITTED.items():
         rules = load_rules(claims_dir() / f"{env}.yaml")
-        assert len(rules) >= 7 and all(rule.quote for rule in rules)
+        assert len(rules) == n_rules and all(rule.quote for rule in rules)
     outside = tmp_path / "toy.yaml"
     outside.write_text(OSCILLATES)
     assert rules_revision(outside) == "uncommitted"  # no git repository there
+
+
+# -- the named kinds: labels across variant sets, reward recovery, a published number ---------------------
+def jobs(runs: dict[str, int], **columns: dict[str, list[float]]) -> pd.DataFrame:
+    """ok jobs of env toy: label -> its number of seeds; ``columns``: name -> {label: per-seed values}."""
+    rows = []
+    for label, n in runs.items():
+        for seed in range(n):
+            row = {"env": "toy", "method": label, "algorithm": label.split("[")[0], "seed": seed}
+            rows.append(row | {"path": f"{label}/{seed}"} | {k: v[label][seed] for k, v in columns.items()})
+    return pd.DataFrame(rows)
+
+
+def intervals(**cis: tuple[float, float, float]) -> pd.DataFrame:
+    """The aggregate table of env toy: label -> (IQM, CI low, CI high)."""
+    rows = [(m, *v) for m, v in cis.items()]
+    return pd.DataFrame(rows, columns=["method", "iqm_normalized_score", "ci_low", "ci_high"]).assign(env="toy")
+
+
+def judged(tmp_path: Path, rules: str, ok: pd.DataFrame, aggregate=None, per_job=None, **tables) -> pd.DataFrame:
+    (tmp_path / "toy.yaml").write_text(rules)
+    aggregate = intervals() if aggregate is None else aggregate
+    per_job = ok[["env", "method", "path"]] if per_job is None else per_job
+    return claims_table(ok, per_job, aggregate, tmp_path, **tables)
+
+
+COMPETITIVE = """
+claims:
+  - {id: no-manual-features, figure: Sec. 5, quote: "eliminates ... competitive", kind: competitive,
+     quantity: final_iqm, subject: texb, against: [exbal, "texb[features=task]"]}
+"""
+
+
+def test_competitive_compares_the_subject_with_the_best_of_labels_from_other_variant_sets(tmp_path):
+    ok = jobs({"texb": 5, "exbal": 5, "texb[features=task]": 5, "gail": 5})
+    # texb overlaps texb[features=task], the wider interval, but lies below exbal, the higher IQM
+    cis = {"texb": (0.80, 0.74, 0.83), "exbal": (0.96, 0.95, 0.97), "gail": (0.99, 0.98, 1.0)}
+    table = judged(tmp_path, COMPETITIVE, ok, intervals(**cis, **{"texb[features=task]": (0.90, 0.70, 0.99)}))
+    assert len(table) == 1  # judged once: the rule names an exact label, so only in the defaults set
+    row = table.iloc[0]
+    assert (row.verdict, row.variant_set, row.subject) == ("contradicted", "defaults", "texb")
+    assert "exbal, the best of exbal, texb[features=task]" in row.reason and "gail" not in row["values"]
+    cis["exbal"] = (0.96, 0.82, 0.99)
+    table = judged(tmp_path, COMPETITIVE, ok, intervals(**cis, **{"texb[features=task]": (0.90, 0.70, 0.99)}))
+    assert table.iloc[0].verdict == "confirmed"
+    table = judged(tmp_path, COMPETITIVE, jobs({"texb": 5, "gail": 5}), intervals(**cis))
+    assert table.empty  # none of the labels it is compared with ran
+
+
+OUTPERFORMS = """
+claims:
+  - {id: ordinal-over-binary, figure: Sec. 5, quote: "more robust than binary", kind: outperforms,
+     quantity: final_iqm, subject: texb, against: [twcirl]}
+"""
+
+
+def test_outperforms_needs_the_subject_interval_above_in_every_variant_set(tmp_path):
+    ok = jobs({"texb": 5, "twcirl": 5, "texb[tuned/toy]": 5, "twcirl[tuned/toy]": 5})
+    cis = {"texb": (0.93, 0.77, 0.99), "twcirl": (0.74, 0.54, 0.85)}
+    cis |= {"texb[tuned/toy]": (0.9, 0.8, 0.95), "twcirl[tuned/toy]": (0.5, 0.3, 0.7)}
+    table = judged(tmp_path, OUTPERFORMS, ok, intervals(**cis)).set_index("variant_set")
+    assert table.loc["defaults", "verdict"] == "neither"  # the two overlap
+    assert table.loc["[tuned/toy]", "verdict"] == "confirmed"  # bare names: the set's own labels
+    assert (
+        table.loc["[tuned/toy]", "values"] == "texb[tuned/toy] 0.90 [0.80, 0.95], twcirl[tuned/toy] 0.50 [0.30, 0.70]"
+    )
+    cis["twcirl"] = (0.999, 0.995, 1.0)
+    assert judged(tmp_path, OUTPERFORMS, ok, intervals(**cis)).iloc[0].verdict == "contradicted"
+    few = jobs({"texb": 5, "twcirl": 2})
+    assert judged(tmp_path, OUTPERFORMS, few, intervals(**cis)).iloc[0].verdict == "too few runs"
+
+
+FASTER_START = """
+claims:
+  - {id: exbal-gail-faster-start, figure: Sec. 5, quote: "faster initial convergence", kind: exceeds,
+     quantity: early_score, subjects: [exbal, gail], against: [texb], more: higher}
+"""
+
+
+def test_exceeds_needs_every_subject_above_and_contradicts_beyond_the_two_stds(tmp_path):
+    ok = jobs({"exbal": 3, "gail": 3, "texb": 3, "twcirl": 3})
+
+    def early(gail: list[float]) -> pd.Series:
+        scores = {"exbal": [0.6, 0.62, 0.64], "gail": gail, "texb": [0.28, 0.29, 0.30], "twcirl": [0.9, 0.9, 0.9]}
+        per_job = jobs({m: 3 for m in scores}, early_score=scores)
+        return judged(tmp_path, FASTER_START, ok, per_job=per_job).iloc[0]
+
+    row = early([0.30, 0.31, 0.35])  # mean 0.32 above texb's 0.29; twcirl, not compared, is higher still
+    assert (row.verdict, row.subject) == ("confirmed", "exbal, gail")
+    assert row["values"] == "exbal 0.62, gail 0.32, texb 0.29"
+    assert early([0.25, 0.26, 0.27]).verdict == "contradicted"  # 0.03 below, the two stds 0.014
+    assert early([0.15, 0.3, 0.4]).verdict == "neither"  # 0.007 below, within the stds
+
+
+RECOVERY = """
+claims:
+  - {id: texb-closest-landscape, figure: Figure 4, quote: "closest qualitative structure",
+     quantity: reward_recovery_epic, subject: texb, more: lower, contradicted: [ranks_last, beaten_beyond_spread]}
+"""
+
+
+def test_reward_recovery_ranks_the_epic_distance_on_the_coverage_states_alone(tmp_path):
+    ok = jobs({"texb": 2, "gail": 2, "twcirl": 2})
+
+    def recovery(texb: list[float]) -> pd.DataFrame:
+        uniform = {"texb": texb, "gail": [0.3, 0.34], "twcirl": [0.6, 0.5]}
+        expert = {"texb": [0.5, 0.5], "gail": [0.5, 0.5], "twcirl": [0.01, 0.01]}  # not the coverage states
+        sets = [jobs(ok.groupby("method").size().to_dict(), epic=epic) for epic in (uniform, expert)]
+        return pd.concat([sets[0].assign(state_set="uniform"), sets[1].assign(state_set="expert")])
+
+    row = judged(tmp_path, RECOVERY, ok, recovery=recovery([0.1, 0.2])).iloc[0]
+    assert row.verdict == "confirmed" and row["values"] == "gail 0.32, texb 0.15, twcirl 0.55"
+    assert (
+        judged(tmp_path, RECOVERY, ok, recovery=recovery([0.4, 0.5])).iloc[0].verdict == "contradicted"
+    )  # gail, beyond
+    assert judged(tmp_path, RECOVERY, ok).empty  # no recovery table, no value
+
+
+PUBLISHED = """
+claims:
+  - id: gail-matches-published
+    figure: benchmark table
+    quote: "1595.129 / 37.374"
+    kind: published
+    quantity: final_return
+    subject: "gail[use_action=true]"
+    published: {value: 1595.129, spread: 37.374, n: 10, source: imitation's benchmark_summary.md, min_runs: 5}
+"""
+
+
+def test_published_widens_our_t_interval_by_their_std(tmp_path):
+    def check(returns: list[float]) -> pd.Series:
+        label = "gail[use_action=true]"
+        ok = jobs({label: len(returns), "texb": 1}, final_return={label: returns, "texb": [0.0]})
+        return judged(tmp_path, PUBLISHED, ok).iloc[0]
+
+    # mean 1,525, std 31.6: t interval [1,485.7, 1,564.3], widened [1,448.4, 1,601.6]; a normal one would end
+    # at 1,590.1, under the published 1,595.1
+    row = check([1485.0, 1505.0, 1525.0, 1545.0, 1565.0])
+    assert (row.verdict, row.variant_set) == ("agrees", "defaults")  # judged with no bare label of gail
+    assert row["values"].startswith(
+        "gail[use_action=true] 1,525.0 [1,485.7, 1,564.3] (n=5); published 1,595.1 ± 37.374"
+    )
+    assert "[1,448.4, 1,601.6]" in row.reason
+    assert check([1475.0, 1495.0, 1515.0, 1535.0, 1555.0]).verdict == "disagrees"  # widened, it ends at 1,591.6
+    assert check([1505.0, 1525.0, 1545.0, 1565.0]).verdict == "too few runs"
+
+
+@pytest.mark.skipif(not PAPER.is_file(), reason="the paper's text is not beside this checkout")
+def test_every_quote_is_the_papers_own_words():
+    """Each part of a quote between "..." cuts occurs in the paper, whitespace aside; a published number's quote
+    is its table's, not the paper's."""
+    paper = " ".join(PAPER.read_text().split())
+    for env in COMMITTED:
+        for rule in load_rules(claims_dir() / f"{env}.yaml"):
+            parts = [part.strip(" ,") for part in rule.quote.split("...")]
+            missing = [part for part in parts if part and part not in paper]
+            assert rule.kind == "published" or not missing, f"{env} {rule.id}: not in the paper: {missing}"

@@ -113,7 +113,7 @@ def compute_tables(
         landscape_jobs=plots.landscape_records(finished),
         transfer=transfer.transfer_table(ok, transfer.source_jobs(records), reps),
         curve_stats=curve_stats.curve_statistics(per_job_curves),
-        claims=claims.claims_table(ok, per_job_curves, aggregate, claims_dir or claims.claims_dir()),
+        claims=claims.claims_table(ok, per_job_curves, aggregate, claims_dir or claims.claims_dir(), recovery=per_job),
         claims_files=claims.rules_files(list(ok["env"].unique()), claims_dir or claims.claims_dir()),
         robustness_scores=robustness_scores,
         robustness=robustness.robustness_table(robustness_scores, reps),

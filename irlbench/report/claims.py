@@ -19,6 +19,34 @@ Rule kinds (``kind``):
   overlaps or lies above every one, contradicted when it lies below any one.
 - ``all_within``: every compared method's value inside ``range``: confirmed when all are, contradicted
   when none is, else neither.
+
+Kinds that compare named labels (``NAMED_KINDS``), for statements across variant sets (TEXB on raw states
+against EXBAL on task features) or about a label with an option (``gail[use_action=true]``). Their names
+(``subject``, ``subjects``, ``against``) are labels: a bare name (``texb``) is that method's label in the
+variant set judged, a name with a bracket (``exbal[features=raw]``) is that exact label. A rule that names
+an exact label is judged once per env, in the defaults set (where bare names are the bare labels); one of
+bare names only, in every variant set. A name without ok jobs leaves ``against``; a rule whose subject has
+none, or with no ``against`` label left, gives no row. Under ``stats.MIN_RUNS`` runs of any judged label
+the verdict is "too few runs".
+
+- ``competitive`` (quantity ``final_iqm``): the subject's final IQM interval against that of the best of
+  ``against`` (the highest IQM): confirmed when the two overlap or the subject's lies above,
+  contradicted when it lies below.
+- ``outperforms`` (quantity ``final_iqm``): the subject's interval against each of ``against``: confirmed
+  when it lies above every one, contradicted when it lies below any one, else neither (they overlap).
+- ``exceeds`` (a quantity with a spread over seeds): every label of ``subjects`` against every label of
+  ``against``: confirmed when each subject shows more (``more``) than each of them, contradicted when one
+  of ``against`` shows more than a subject by more than sqrt(s_a^2 + s_b^2), the two stds over seeds,
+  else neither.
+- ``published`` (quantity ``final_return``): the subject's mean final return over seeds, with its 95 %
+  Student-t interval, against a published mean (``published``: ``value``, ``spread`` (the published std
+  over seeds), ``n`` (their seeds), ``source``, ``min_runs``): "agrees" when the published mean lies inside
+  our interval widened on each side by ``spread``, "disagrees" when it lies outside, "too few runs" under
+  ``min_runs`` runs of the subject.
+
+Quantities (``QUANTITIES``) come from the per-job curve statistics, the aggregate table (``final_iqm``), the
+per-job reward-recovery table (``reward_recovery_epic``, on the env's coverage states; an env without them
+gives no value) or the jobs table (``final_return``).
 """
 
 from __future__ import annotations
@@ -31,15 +59,21 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import yaml
+from scipy import stats as scipy_stats
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.errors import InputError
 from irlbench.report.collect import REFERENCE_METHOD
 from irlbench.report.curve_stats import EARLY_FRACTION, THRESHOLD
-from irlbench.report.stats import sample_std
+from irlbench.report.recovery import STATE_SETS
+from irlbench.report.stats import MIN_RUNS, interval_side, sample_std
 
 CONFIRMED, CONTRADICTED, NEITHER = "confirmed", "contradicted", "neither"
-KINDS = ("ranks", "matches", "all_within")
+AGREES, DISAGREES, TOO_FEW_RUNS = "agrees", "disagrees", "too few runs"
+NAMED_KINDS = ("competitive", "outperforms", "exceeds", "published")  # rules that name labels (module docstring)
+INTERVAL_KINDS = ("matches", "competitive", "outperforms")  # the kinds of quantity final_iqm
+KINDS = ("ranks", "matches", "all_within", *NAMED_KINDS)
+COVERAGE = STATE_SETS[0]  # the env's uniform coverage states (recovery.py): the state space a landscape spans
 CONTRADICTIONS = ("ranks_last", "misses_at_least", "beaten_beyond_spread")
 COLUMNS = [
     "env",
@@ -66,7 +100,7 @@ class Quantity:
 
     description: str
     column: str  # of the per-job curve statistics, or of the aggregate table for ``iqm``
-    summary: str  # "mean" (with the std over seeds as spread), "median_reached", "std", "iqm"
+    summary: str  # "mean" (std over seeds as spread), "median_reached", "std", "iqm", "recovery", "return"
 
 
 QUANTITIES = {
@@ -84,7 +118,12 @@ QUANTITIES = {
     ),
     "final_score_std": Quantity("std of the final normalized score over seeds", "final_score", "std"),
     "final_iqm": Quantity("IQM final normalized score, 95% CI", "iqm_normalized_score", "iqm"),
+    "reward_recovery_epic": Quantity(
+        "mean EPIC distance of the learned reward to the true one on the coverage states", "epic", "recovery"
+    ),
+    "final_return": Quantity("mean final true return over seeds, 95% t-interval", "final_return", "return"),
 }
+SPREAD_SUMMARIES = ("mean", "recovery")  # quantities with a std over seeds: the ones ``exceeds`` compares
 
 
 @dataclass(frozen=True)
@@ -104,6 +143,20 @@ class Rule:
     below_own: str | None = None
     contradicted: list[str] = field(default_factory=list)
     range: tuple[float, float] | None = None
+    subjects: list[str] | None = None  # ``exceeds``: the labels the statement is about
+    against: list[str] | None = None  # named kinds: the labels the subject is compared with
+    published: Published | None = None
+
+
+@dataclass(frozen=True)
+class Published:
+    """A result someone else published, for kind ``published``."""
+
+    value: float  # their mean
+    spread: float  # their std over seeds
+    n: int  # their seeds
+    source: str  # where it is published, precisely enough to find the number
+    min_runs: int  # our runs the check needs
 
 
 @dataclass(frozen=True)
@@ -119,7 +172,7 @@ def _rule(data: object, where: str) -> Rule:
     if not isinstance(data, dict):
         raise ClaimsError(f"{where}: a claim is a mapping (got {type(data).__name__})")
     known = {"id", "figure", "quote", "quantity", "subject", "kind", "more", "methods", "confirmed", "contradicted"}
-    known |= {"range"}
+    known |= {"range", "subjects", "against", "published"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise ClaimsError(f"{where}: unknown keys {', '.join(unknown)} (known: {', '.join(sorted(known))})")
@@ -132,9 +185,11 @@ def _rule(data: object, where: str) -> Rule:
         raise ClaimsError(f"{where}: kind {kind!r} is none of {', '.join(KINDS)}")
     if data["quantity"] not in QUANTITIES:
         raise ClaimsError(f"{where}: unknown quantity {data['quantity']!r} (known: {', '.join(QUANTITIES)})")
-    if (kind == "matches") != (data["quantity"] == "final_iqm"):
-        raise ClaimsError(f"{where}: kind matches goes with quantity final_iqm, and only it")
-    if kind != "all_within" and not data.get("subject"):
+    if (kind in INTERVAL_KINDS) != (data["quantity"] == "final_iqm"):
+        raise ClaimsError(f"{where}: quantity final_iqm goes with kinds {', '.join(INTERVAL_KINDS)}, and only they")
+    if (kind == "published") != (data["quantity"] == "final_return"):
+        raise ClaimsError(f"{where}: quantity final_return goes with kind published, and only it")
+    if kind not in ("all_within", "exceeds") and not data.get("subject"):
         raise ClaimsError(f"{where}: kind {kind} needs a subject (the method the statement is about)")
     if data.get("more", "higher") not in ("higher", "lower"):
         raise ClaimsError(f"{where}: more must be higher or lower (got {data['more']!r})")
@@ -154,6 +209,7 @@ def _rule(data: object, where: str) -> Rule:
     window = data.get("range")
     if kind == "all_within" and (not isinstance(window, list) or len(window) != 2 or window[0] > window[1]):
         raise ClaimsError(f"{where}: kind all_within needs range: [low, high] (got {window!r})")
+    named = _named_fields(data, kind, where)
     return Rule(
         id=str(data["id"]),
         figure=str(data["figure"]),
@@ -168,7 +224,65 @@ def _rule(data: object, where: str) -> Rule:
         below_own=confirmed.get("below_own"),
         contradicted=list(contradicted),
         range=tuple(window) if window else None,
+        **named,
     )
+
+
+def _names(data: dict, key: str, where: str) -> list[str] | None:
+    names = data.get(key)
+    if names is None:
+        return None
+    if not isinstance(names, list) or not names or not all(isinstance(n, str) and n for n in names):
+        raise ClaimsError(f"{where}: {key} is a list of labels (got {names!r})")
+    return names
+
+
+def _published(data: object, where: str) -> Published:
+    fields = {"value", "spread", "n", "source", "min_runs"}
+    if not isinstance(data, dict) or set(data) != fields:
+        raise ClaimsError(f"{where}: kind published needs published: {{{', '.join(sorted(fields))}}} (got {data!r})")
+    numbers = [data["value"], data["spread"]]
+    counts = [data["n"], data["min_runs"]]
+    if not all(isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) for x in numbers):
+        raise ClaimsError(f"{where}: published value and spread are numbers (got {numbers!r})")
+    if data["spread"] < 0 or not all(isinstance(c, int) and not isinstance(c, bool) and c >= 2 for c in counts):
+        raise ClaimsError(f"{where}: published spread is >= 0, n and min_runs whole numbers >= 2 (got {data!r})")
+    if not isinstance(data["source"], str) or not data["source"].strip():
+        raise ClaimsError(f"{where}: published source names where the number is published")
+    source = " ".join(data["source"].split())
+    return Published(float(data["value"]), float(data["spread"]), data["n"], source, data["min_runs"])
+
+
+def _named_fields(data: dict, kind: str, where: str) -> dict:
+    """The fields of the named kinds (``subjects``, ``against``, ``published``), each only where its kind takes it."""
+    subjects, against = _names(data, "subjects", where), _names(data, "against", where)
+    takes = {
+        "subjects": kind == "exceeds",
+        "against": kind in ("competitive", "outperforms", "exceeds"),
+        "published": kind == "published",
+    }
+    for key, taken in takes.items():
+        if taken != (data.get(key) is not None):
+            raise ClaimsError(f"{where}: kind {kind} {'needs' if taken else 'takes no'} {key}")
+    if kind == "exceeds" and data.get("subject"):
+        raise ClaimsError(f"{where}: kind exceeds names its labels in subjects, not subject")
+    if kind == "exceeds" and QUANTITIES[data["quantity"]].summary not in SPREAD_SUMMARIES:
+        spread = [q for q, spec in QUANTITIES.items() if spec.summary in SPREAD_SUMMARIES]
+        raise ClaimsError(f"{where}: kind exceeds needs a quantity with a spread over seeds ({', '.join(spread)})")
+    if kind in NAMED_KINDS:
+        refused = {"methods", "confirmed", "contradicted", "range"} | ({"more"} if kind != "exceeds" else set())
+        if refused & set(data):
+            raise ClaimsError(f"{where}: kind {kind} takes no {', '.join(sorted(refused & set(data)))}")
+    if "subject" in data and not isinstance(data["subject"], str):
+        raise ClaimsError(f"{where}: subject is one name (got {data['subject']!r})")
+    names = [data.get("subject") or "", *(data.get("methods") or [])]
+    if kind not in NAMED_KINDS and any("[" in str(name) for name in names):
+        raise ClaimsError(
+            f"{where}: kind {kind} compares the methods of one variant set; labels with a bracket go in kinds "
+            f"{', '.join(NAMED_KINDS)}"
+        )
+    published = _published(data["published"], where) if kind == "published" else None
+    return {"subjects": subjects, "against": against, "published": published}
 
 
 def load_rules(path: Path) -> list[Rule]:
@@ -231,6 +345,55 @@ def method_values(quantity: str, per_job: pd.DataFrame, aggregate: pd.DataFrame)
     return values
 
 
+def quantity_values(
+    quantity: str,
+    per_job: pd.DataFrame,
+    aggregate: pd.DataFrame,
+    recovery: pd.DataFrame | None = None,
+    jobs: pd.DataFrame | None = None,
+) -> dict[str, Value]:
+    """label -> its value of ``quantity``, from the table the quantity comes from: ``method_values``' two, or
+    ``recovery`` (per-job reward-recovery rows, ``recovery.recovery_table``) or ``jobs`` (ok rows of the jobs
+    table); each one env's rows of the compared labels. A missing table gives no values."""
+    summary = QUANTITIES[quantity].summary
+    if summary == "recovery":
+        return {} if recovery is None else recovery_values(recovery, QUANTITIES[quantity].column)
+    if summary == "return":
+        return {} if jobs is None else return_values(jobs)
+    return method_values(quantity, per_job, aggregate)
+
+
+def recovery_values(recovery: pd.DataFrame, metric: str) -> dict[str, Value]:
+    """label -> mean and std over seeds of ``metric`` on the coverage states, over the jobs where it is defined
+    (a constant reward has none); an env without coverage states has no such rows."""
+    rows = recovery[recovery["state_set"] == COVERAGE].dropna(subset=[metric])
+    return {
+        label: Value(float(np.mean(group[metric])), spread=sample_std(group[metric]))
+        for label, group in rows.groupby("method", sort=True)
+    }
+
+
+def mean_interval(values: np.ndarray, level: float = 0.95) -> tuple[float, float]:
+    """Student-t interval of the mean of ``values`` (NaN under two values): valid at a handful of seeds where a
+    bootstrap's percentiles are too narrow."""
+    n = len(values)
+    if n < 2:
+        return math.nan, math.nan
+    half = scipy_stats.t.ppf(0.5 + level / 2, n - 1) * sample_std(values) / math.sqrt(n)
+    mean = float(np.mean(values))
+    return mean - half, mean + half
+
+
+def return_values(jobs: pd.DataFrame) -> dict[str, Value]:
+    """label -> mean final true return over its jobs, std over seeds as spread, 95% t-interval of the mean."""
+    values = {}
+    for label, rows in jobs.dropna(subset=["final_return"]).groupby("method", sort=True):
+        returns = rows["final_return"].to_numpy(np.float64)
+        low, high = mean_interval(returns)
+        values[label] = Value(float(np.mean(returns)), spread=sample_std(returns), ci_low=low, ci_high=high)
+    return values
+
+
 def _fmt(value: Value) -> str:
     if not math.isnan(value.ci_low):
         return f"{value.value:.2f} [{value.ci_low:.2f}, {value.ci_high:.2f}]"
@@ -290,6 +453,57 @@ def _all_within(rule: Rule, values: dict[str, Value]) -> tuple[str, str]:
     return (CONFIRMED if len(inside) == len(values) else CONTRADICTED if not inside else NEITHER), where
 
 
+def _competitive(subject: str, against: list[str], values: dict[str, Value]) -> tuple[str, str]:
+    best = max(against, key=lambda m: values[m].value)
+    mine, theirs = values[subject], values[best]
+    side = interval_side(mine.ci_low, mine.ci_high, theirs.ci_low, theirs.ci_high)
+    relation = "overlaps" if side is None else f"lies {side}"
+    where = f"{subject}'s CI {relation} that of {best}, the best of {', '.join(against)}"
+    return (CONTRADICTED if side == "below" else CONFIRMED), where
+
+
+def _outperforms(subject: str, against: list[str], values: dict[str, Value]) -> tuple[str, str]:
+    mine = values[subject]
+    sides = {m: interval_side(mine.ci_low, mine.ci_high, values[m].ci_low, values[m].ci_high) for m in against}
+    below = [m for m, side in sides.items() if side == "below"]
+    overlapping = [m for m, side in sides.items() if side is None]
+    if below:
+        return CONTRADICTED, f"{subject}'s CI lies below that of {', '.join(below)}"
+    if overlapping:
+        return NEITHER, f"{subject}'s CI overlaps that of {', '.join(overlapping)}"
+    return CONFIRMED, f"{subject}'s CI lies above that of {', '.join(against)}"
+
+
+def _exceeds(rule: Rule, subjects: list[str], against: list[str], values: dict[str, Value]) -> tuple[str, str]:
+    pairs = [(s, a) for s in subjects for a in against]
+    behind = [(s, a) for s, a in pairs if not _shows_more(rule, values[s].value, values[a].value)]
+    beyond = [
+        (s, a)
+        for s, a in behind
+        if _shows_more(rule, values[a].value, values[s].value)
+        and abs(values[a].value - values[s].value) > math.hypot(values[s].spread, values[a].spread)
+    ]
+    where = f"{rule.more} shows it more"
+    if beyond:
+        beaten = "; ".join(f"{a} above {s} beyond the two stds over seeds" for s, a in beyond)
+        return CONTRADICTED, f"{where}; {beaten}"
+    if behind:
+        return NEITHER, f"{where}; not met: {', '.join(f'{s} more than {a}' for s, a in behind)}"
+    return CONFIRMED, f"{where}; each of {', '.join(subjects)} more than {', '.join(against)}"
+
+
+def _published_check(rule: Rule, subject: str, value: Value, runs: int) -> tuple[str, str]:
+    published = rule.published
+    if runs < published.min_runs:
+        return TOO_FEW_RUNS, f"{runs} runs of {subject}; the check needs {published.min_runs}"
+    low, high = value.ci_low - published.spread, value.ci_high + published.spread
+    inside = low <= published.value <= high
+    return (AGREES if inside else DISAGREES), (
+        f"published {published.value:,.1f} {'inside' if inside else 'outside'} [{low:,.1f}, {high:,.1f}]: "
+        f"our 95% CI widened on each side by their std {published.spread:g}"
+    )
+
+
 def verdict(rule: Rule, values: dict[str, Value], own: dict[str, Value] | None = None) -> tuple[str, str]:
     """(verdict, reason) of ``rule`` on ``values`` (label -> Value of the compared methods, the subject among
     them); ``own``: the subject's values of ``rule.below_own``."""
@@ -321,21 +535,31 @@ def rules_files(envs: list[str], folder: Path) -> list[tuple[str, Path, str]]:
     return [(env, path, rules_revision(path)) for env, path in paths if path.is_file()]
 
 
-def claims_table(ok: pd.DataFrame, per_job: pd.DataFrame, aggregate: pd.DataFrame, folder: Path) -> pd.DataFrame:
+def claims_table(
+    ok: pd.DataFrame,
+    per_job: pd.DataFrame,
+    aggregate: pd.DataFrame,
+    folder: Path,
+    recovery: pd.DataFrame | None = None,
+) -> pd.DataFrame:
     """Every rule of ``folder/<env>.yaml`` for every env of ``ok`` that has one, on every variant set that
-    holds the rule's subject and at least one other compared method; columns ``COLUMNS``."""
+    holds the rule's subject and at least one other compared method (named kinds: ``named_claims``); columns
+    ``COLUMNS``. ``recovery``: the per-job reward-recovery table (``recovery.recovery_table``), which the
+    recovery quantities need (without it their rules give no rows)."""
     rows = []
     for env, path, revision in rules_files(list(ok["env"].unique()), folder):
         learned = _learned(ok[ok["env"] == env])
         for suffix, labels in variant_sets(learned).items():
             for rule in load_rules(path):
+                if rule.kind in NAMED_KINDS:
+                    continue
                 names = [m for m in (rule.methods or labels) if m in labels]
                 if (rule.subject is not None and rule.subject not in names) or len(names) < 2:
                     continue
                 compared = [labels[m] for m in names]
                 env_jobs = per_job[(per_job["env"] == env) & per_job["method"].isin(compared)]
                 env_aggregate = aggregate[(aggregate["env"] == env) & aggregate["method"].isin(compared)]
-                values = method_values(rule.quantity, env_jobs, env_aggregate)
+                values = quantity_values(rule.quantity, env_jobs, env_aggregate, _rows_of(recovery, env, compared))
                 if len(values) < 2 or (rule.subject is not None and labels[rule.subject] not in values):
                     continue
                 own = method_values(rule.below_own, env_jobs, env_aggregate) if rule.below_own else None
@@ -357,4 +581,102 @@ def claims_table(ok: pd.DataFrame, per_job: pd.DataFrame, aggregate: pd.DataFram
                         "rules_revision": revision,
                     }
                 )
+        named = named_claims(load_rules(path), env, learned, per_job, aggregate, recovery)
+        rows += [{"env": env, **row, "rules_revision": revision} for row in named]
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def _rows_of(table: pd.DataFrame | None, env: str, labels: list[str] | None = None) -> pd.DataFrame | None:
+    """``table``'s rows of ``env`` (and of ``labels``, if given); None for no table."""
+    if table is None:
+        return None
+    rows = table[table["env"] == env]
+    return rows if labels is None else rows[rows["method"].isin(labels)]
+
+
+def _judged_labels(rule: Rule, suffix: str, labels: dict[str, str], present: set[str]) -> tuple[list, list] | None:
+    """(subjects, against) of a named rule in the variant set ``suffix`` (``labels``: its method -> label), the
+    labels without ok jobs left out of ``against``; None where the rule is not judged there (module docstring)."""
+    names = [rule.subject] if rule.subject else list(rule.subjects)
+    if suffix and any("[" in name for name in [*names, *(rule.against or [])]):
+        return None  # an exact label is judged with the bare labels, in the defaults set only
+
+    def label(name: str) -> str | None:
+        return name if "[" in name else labels.get(name)
+
+    subjects = [label(name) for name in names]
+    if not all(s in present for s in subjects):
+        return None
+    against = [a for a in map(label, rule.against or []) if a in present and a not in subjects]
+    return (subjects, against) if against or rule.kind == "published" else None
+
+
+def _published_values(rule: Rule, subject: str, value: Value, runs: int) -> str:
+    published = rule.published
+    return (
+        f"{subject} {value.value:,.1f} [{value.ci_low:,.1f}, {value.ci_high:,.1f}] (n={runs}); "
+        f"published {published.value:,.1f} ± {published.spread:g} (n={published.n}; {published.source})"
+    )
+
+
+def _named_verdict(
+    rule: Rule, subjects: list[str], against: list[str], values: dict[str, Value], runs: pd.Series
+) -> tuple[str, str, str]:
+    """(verdict, reason, the values as the table shows them) of a named rule on its judged labels."""
+    if rule.kind == "published":
+        subject = subjects[0]
+        value, n = values[subject], int(runs[subject])
+        return *_published_check(rule, subject, value, n), _published_values(rule, subject, value, n)
+    shown = ", ".join(f"{m} {_fmt(values[m])}" for m in [*subjects, *against])
+    few = [m for m in [*subjects, *against] if runs[m] < MIN_RUNS]
+    if few:
+        return TOO_FEW_RUNS, f"fewer than {MIN_RUNS} runs: {', '.join(few)}", shown
+    if rule.kind == "competitive":
+        return *_competitive(subjects[0], against, values), shown
+    if rule.kind == "outperforms":
+        return *_outperforms(subjects[0], against, values), shown
+    return *_exceeds(rule, subjects, against, values), shown
+
+
+def named_claims(
+    rules: list[Rule],
+    env: str,
+    learned: pd.DataFrame,
+    per_job: pd.DataFrame,
+    aggregate: pd.DataFrame,
+    recovery: pd.DataFrame | None = None,
+) -> list[dict]:
+    """The verdicts of the named kinds' rules on ``env``: ``learned``, its learned-reward jobs; the others, the
+    per-job curve statistics, the aggregate table and the per-job reward recovery. Rows of ``COLUMNS`` but env
+    and rules_revision, one per rule and variant set where the rule is judged."""
+    sets = variant_sets(learned)
+    sets.setdefault("", {})  # the exact labels' set, judged even where no bare label ran
+    runs = learned["method"].value_counts()
+    rows = []
+    for suffix, labels in sets.items():
+        for rule in (r for r in rules if r.kind in NAMED_KINDS):
+            judged = _judged_labels(rule, suffix, labels, set(runs.index))
+            if judged is None:
+                continue
+            subjects, against = judged
+            compared = [*subjects, *against]
+            tables = [_rows_of(table, env, compared) for table in (per_job, aggregate, recovery, learned)]
+            values = quantity_values(rule.quantity, *tables)
+            against = [a for a in against if a in values]
+            if not all(s in values for s in subjects) or (rule.kind != "published" and not against):
+                continue
+            outcome, reason, shown = _named_verdict(rule, subjects, against, values, runs)
+            rows.append(
+                {
+                    "variant_set": suffix or "defaults",
+                    "claim": rule.id,
+                    "figure": rule.figure,
+                    "quote": rule.quote,
+                    "quantity": QUANTITIES[rule.quantity].description,
+                    "subject": ", ".join(subjects),
+                    "values": shown,
+                    "verdict": outcome,
+                    "reason": reason,
+                }
+            )
+    return rows
