@@ -19,6 +19,8 @@ sweep_name: ${env.name}-${experiment.name}
 
 hydra:
   callbacks:
+    check_settings:  # refuses an uncreatable output folder and n_jobs=0 in one line (irlbench/hydra_checks.py)
+      _target_: irlbench.hydra_checks.CheckHydraSettings
     report:  # a sweep ends with its report in <sweep dir>/report/ (python -m irlbench.report)
       _target_: irlbench.report.hydra_callback.BuildReport
   run:

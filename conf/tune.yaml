@@ -36,6 +36,9 @@ tune:
   max_retry: 3
 
 hydra:
+  callbacks:
+    check_settings:  # refuses an uncreatable output folder in one line (irlbench/hydra_checks.py)
+      _target_: irlbench.hydra_checks.CheckHydraSettings
   run:
     dir: ${tune.output_dir}/logs/${now:%Y-%m-%d_%H-%M-%S-%f}
   job:

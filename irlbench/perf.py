@@ -31,6 +31,7 @@ from pathlib import Path
 import mink
 import mujoco
 import numpy as np
+from hydra.errors import CompactHydraException
 
 from irlbench.envs.tiago_reach import (
     ARM_JOINTS,
@@ -42,6 +43,8 @@ from irlbench.envs.tiago_reach import (
     matrix_to_rotvec,
     rotvec_to_matrix,
 )
+from irlbench.errors import InputError
+from irlbench.hydra_checks import one_line
 
 ENVS = {"tiago_reach": (TiagoReachEnv, TiagoReachExpert)}
 
@@ -455,7 +458,7 @@ def overhead(env: str, steps: int, runs: int, method: str, overrides: list[str])
         print(f"    {part:<18} {seconds:7.1f} s  {seconds / wall['job']:6.1%}")
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m irlbench.perf", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     env_parser = sub.add_parser("env", help="env steps/s vs the physical lower bound")
@@ -485,6 +488,20 @@ def main(argv: list[str] | None = None) -> None:
         child_parser.add_argument(name, type=int if name == "steps" else str)
     child_parser.add_argument("overrides", nargs="*")
     args = parser.parse_args(argv)
+    try:
+        run_command(args)
+    except InputError as exc:  # e.g. the TIAGo model unavailable offline, a refused override
+        print(f"irlbench.perf: {exc}", file=sys.stderr)
+        return 2
+    except CompactHydraException as exc:  # compose_job's overrides: Hydra's composition errors
+        from irlbench.run import config_dir
+
+        print(f"irlbench.perf: {one_line(exc, config_dir())}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def run_command(args: argparse.Namespace) -> None:
     if args.command == "overhead":
         overhead(args.env, args.steps, args.runs, args.method, args.overrides)
     elif args.command == "one-run":
@@ -499,4 +516,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -8,17 +8,21 @@ training), and runs one job in Hydra's output folder. In a sweep a failed job is
 from __future__ import annotations
 
 import logging
+import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.errors import CompactHydraException
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from irlbench.config import to_run_config
 from irlbench.errors import ConfigError, InputError
+from irlbench.hydra_checks import check_choices, one_line
 from irlbench.trainer import Job, finished_summary
 
 log = logging.getLogger("irlbench")
@@ -35,9 +39,31 @@ def fail(exc: Exception) -> NoReturn:
     sys.exit(2)
 
 
+def run_hydra_main(hydra_main: Callable[[], object]) -> None:
+    """Run a ``@hydra.main`` function from the command line with Hydra's composition errors (unknown key,
+    wrong type, unknown group option) as one line and exit 2 (``irlbench.hydra_checks.one_line``).
+    ``HYDRA_FULL_ERROR=1`` is Hydra's supported switch to raise them instead of printing them; it is set
+    for this call only, and a user who set it gets Hydra's full traceback as before."""
+    if os.environ.get("HYDRA_FULL_ERROR") == "1":
+        hydra_main()
+        return
+    before = os.environ.get("HYDRA_FULL_ERROR")
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
+        hydra_main()
+    except CompactHydraException as exc:
+        fail(ConfigError(one_line(exc, config_dir())))
+    finally:
+        if before is None:
+            os.environ.pop("HYDRA_FULL_ERROR", None)
+        else:
+            os.environ["HYDRA_FULL_ERROR"] = before
+
+
 @hydra.main(config_path=config_dir(), config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> float | None:
     try:
+        check_choices(HydraConfig.get().runtime.choices)
         run = to_run_config(cfg)
     except ConfigError as exc:
         fail(exc)
@@ -68,4 +94,4 @@ def main(cfg: DictConfig) -> float | None:
 
 
 if __name__ == "__main__":
-    main()
+    run_hydra_main(main)

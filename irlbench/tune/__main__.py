@@ -18,7 +18,8 @@ import irlbench.registry  # stores the method, env, ppo, ... schemas in the Conf
 import irlbench.tune.schema  # noqa: F401  (stores tune_run_config)
 from irlbench.config import to_run_config
 from irlbench.errors import ConfigError
-from irlbench.run import config_dir, fail
+from irlbench.hydra_checks import check_choices
+from irlbench.run import config_dir, fail, run_hydra_main
 
 COMMAND = "python -m irlbench.tune"
 
@@ -35,6 +36,7 @@ def main(cfg: DictConfig) -> float | None:
 
     overrides = list(HydraConfig.get().overrides.task)
     try:
+        check_choices(HydraConfig.get().runtime.choices)
         tuning = to_run_config(cfg)
         study = run_study(tuning, overrides, command_line(overrides))
     except ConfigError as exc:
@@ -44,4 +46,4 @@ def main(cfg: DictConfig) -> float | None:
 
 
 if __name__ == "__main__":
-    main()
+    run_hydra_main(main)
