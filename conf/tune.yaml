@@ -22,7 +22,7 @@ sweep_name: tune-${tune.study_name}
 
 tune:
   n_trials: 16          # trials that run to an end (a score, or a diverged/failed job), for every method alike
-  seeds: [100, 101]     # one job per seed per trial; never the report's seeds 0-4 (refused)
+  seeds: [100, 101]     # one job per seed per trial; never the reports' seeds 0-9 (refused: irlbench.tune.schema.REPORT_SEEDS)
   study_name: ${env.name}-${method.name}
   storage: sqlite:///tuning/${tune.study_name}.db  # any Optuna RDB URL; processes sharing it share the study
   output_dir: tuning/${tune.study_name}            # trial jobs: <output_dir>/trial<k>/seed<s>/

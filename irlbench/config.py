@@ -12,6 +12,7 @@ Method schemas live with their method (``irlbench/algos/<name>.py``); this modul
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from omegaconf import MISSING, DictConfig, OmegaConf
@@ -126,14 +127,48 @@ class ExperimentConfig:
         )
 
 
+# Upper bound of demos.n_trajectories: 10x the most any report uses (TIAGo's 100). The scripted experts
+# record about 1,000 TIAGo episodes in minutes; a count far beyond is a typo that would record for hours.
+MAX_DEMO_TRAJECTORIES = 1000
+
+
 @dataclass
 class DemosConfig:
+    """The expert demonstrations: the scripted expert's ``n_trajectories`` episodes, or a user's file
+    (``path``), which must then hold exactly ``n_trajectories`` (all of them are used)."""
+
     n_trajectories: int = MISSING  # expert trajectories given to every method
     cache_dir: str = "~/.cache/irlbench/demos"  # recorded once per (env, n_trajectories, seed)
     path: str | None = None  # use this .npz instead of the scripted expert
 
     def __post_init__(self):
-        require(self.n_trajectories >= 1, "demos.n_trajectories", ">= 1", self.n_trajectories)
+        require(
+            1 <= self.n_trajectories <= MAX_DEMO_TRAJECTORIES,
+            "demos.n_trajectories",
+            f"in [1, {MAX_DEMO_TRAJECTORIES}]",
+            self.n_trajectories,
+        )
+        in_file = trajectories_in_file(self.path) if self.path else None
+        require(
+            in_file is None or in_file == self.n_trajectories,
+            "demos.n_trajectories",
+            f"the {in_file} trajectories of demos.path {self.path} (set demos.n_trajectories={in_file})",
+            self.n_trajectories,
+        )
+
+
+def trajectories_in_file(path: str) -> int | None:
+    """The trajectories a demonstrations .npz holds; None where it cannot be read (the job's setup then
+    says why, in its summary.json: irlbench.demos.Demonstrations.load)."""
+    import zipfile
+
+    import numpy as np
+
+    try:
+        with np.load(Path(path).expanduser(), allow_pickle=False) as data:
+            return int(data["observations"].shape[0])
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):  # the loader reports why
+        return None
 
 
 @dataclass
@@ -242,6 +277,7 @@ class RunConfig:
     def __post_init__(self):
         require(self.seed >= 0, "seed", ">= 0", self.seed)
         require(self.torch_threads >= 1, "torch_threads", ">= 1", self.torch_threads)
+        check_device(self.device)
         rollout = self.ppo.rollout_size
         require(
             self.experiment.total_timesteps >= rollout,
@@ -251,6 +287,23 @@ class RunConfig:
         )
         require(self.ppo.batch_size <= rollout, "ppo.batch_size", f"<= the rollout size {rollout}", self.ppo.batch_size)
         self.method.check_against(self)
+
+
+def check_device(device: str) -> None:
+    """A torch device that exists here (or SB3's "auto"): torch would otherwise fail mid-setup, or SB3 fall
+    back to the CPU without a word."""
+    import torch
+
+    n_cuda = torch.cuda.device_count() if torch.cuda.is_available() else 0
+    here = ["auto", "cpu", *(["cuda", *(f"cuda:{i}" for i in range(n_cuda))] if n_cuda else [])]
+    here += ["mps"] if torch.backends.mps.is_available() else []
+    try:
+        parsed = torch.device(device) if device != "auto" else None
+    except RuntimeError:
+        require(False, "device", f"a torch device available here ({', '.join(here)})", device)
+    if parsed is not None:
+        usable = {"cpu": True, "cuda": (parsed.index or 0) < n_cuda, "mps": "mps" in here}.get(parsed.type, False)
+        require(usable, "device", f"a torch device available here ({', '.join(here)})", device)
 
 
 def to_run_config(cfg: DictConfig) -> RunConfig:

@@ -26,6 +26,7 @@ from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBase
 from irlbench.errors import ConfigError
 
 SCHEMA_SUFFIX = "_config"  # irlbench.registry stores each schema as <group>/<name>_config
+TUNED_GROUP = "tuned"  # conf/method/tuned/<env>/<method>.yaml
 
 
 def closest_first(word: str, choices: Iterable[str]) -> list[str]:
@@ -91,8 +92,19 @@ def one_line(exc: CompactHydraException, config_dir: str | None = None) -> str:
     return f"invalid config: {_first_line(str(exc))}" + (f" ({detail})" if detail else "")
 
 
-def check_choices(choices: Mapping[str, str | None]) -> None:
-    """Refuse a group option that is a schema: it holds no values (every field ``MISSING``)."""
+def check_choices(choices: Mapping[str, str | None], env_name: str) -> None:
+    """Refuse a group option that is a schema (it holds no values: every field ``MISSING``), and a tuned
+    method config of another env: ``method=tuned/<env>/<method>`` records in its path the env it was
+    tuned on (``irlbench.tune.export`` writes it there)."""
+    method = choices.get("method") or ""
+    if method.startswith(f"{TUNED_GROUP}/") and method.count("/") == 2:
+        tuned_on = method.split("/")[1]
+        if tuned_on != env_name:
+            here = [f"{TUNED_GROUP}/{env_name}/{o}" for o in group_options(f"method/{TUNED_GROUP}/{env_name}")]
+            raise ConfigError(
+                f"invalid config: method={method} was tuned on env {tuned_on}, not on env={env_name}; use "
+                f"env={tuned_on}" + (f", or one tuned on {env_name}: {', '.join(here)}" if here else "")
+            )
     for group, choice in choices.items():
         if choice is not None and choice in schema_names(group):
             raise ConfigError(

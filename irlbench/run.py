@@ -63,7 +63,7 @@ def run_hydra_main(hydra_main: Callable[[], object]) -> None:
 @hydra.main(config_path=config_dir(), config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> float | None:
     try:
-        check_choices(HydraConfig.get().runtime.choices)
+        check_choices(HydraConfig.get().runtime.choices, cfg.env.name)
         run = to_run_config(cfg)
     except ConfigError as exc:
         fail(exc)

@@ -7,11 +7,16 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
 import pytest
 
+from irlbench.config import MAX_DEMO_TRAJECTORIES
+from irlbench.demos import Demonstrations
+from irlbench.errors import ConfigError
 from irlbench.run import main as run_main
 from irlbench.run import run_hydra_main
 from irlbench.tune.__main__ import main as tune_main
+from tests.helpers import compose_run
 
 
 def one_line_exit_2(entry, args: list[str], monkeypatch, capsys) -> str:
@@ -66,3 +71,50 @@ def test_zero_parallel_jobs_are_refused(tmp_path, monkeypatch, capsys):
     line = one_line_exit_2(run_main, args, monkeypatch, capsys)
     assert "hydra.launcher.n_jobs must be >= 1, or negative" in line
     assert not (tmp_path / "sweep").exists()
+
+
+def test_a_demonstrations_count_beyond_the_bound_is_refused():
+    with pytest.raises(ConfigError, match=r"demos.n_trajectories must be in \[1, 1000\] \(got 1000000\)"):
+        compose_run("demos.n_trajectories=1000000")
+    assert compose_run(f"demos.n_trajectories={MAX_DEMO_TRAJECTORIES}").demos.n_trajectories == 1000
+
+
+def test_a_demonstrations_file_must_hold_the_configured_count(tmp_path):
+    path = tmp_path / "demos.npz"
+    rng = np.random.default_rng(0)
+    Demonstrations(
+        "Pendulum-v1", rng.normal(size=(3, 201, 3)), rng.normal(size=(3, 200, 1)), np.zeros(3), np.zeros(3)
+    ).save(path)
+    with pytest.raises(ConfigError) as err:
+        compose_run(f"demos.path={path}", "demos.n_trajectories=10")
+    assert str(err.value) == (
+        f"invalid config: demos.n_trajectories must be the 3 trajectories of demos.path {path} "
+        "(set demos.n_trajectories=3) (got 10)"
+    )
+    assert compose_run(f"demos.path={path}", "demos.n_trajectories=3").demos.path == str(path)
+    # an unreadable file is left to the job's setup, which records why in its summary.json
+    assert compose_run(f"demos.path={tmp_path / 'missing.npz'}").demos.path.endswith("missing.npz")
+
+
+def test_a_device_this_machine_lacks_is_refused(monkeypatch):
+    import torch
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    for device in ("cuda", "cuda:1", "gpu"):
+        with pytest.raises(ConfigError, match=r"device must be a torch device available here \(auto, cpu\)"):
+            compose_run(f"device={device}")
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
+    assert compose_run("device=cuda:0").device == "cuda:0"
+    with pytest.raises(ConfigError, match=r"available here \(auto, cpu, cuda, cuda:0\) \(got 'cuda:1'\)"):
+        compose_run("device=cuda:1")
+
+
+def test_a_config_tuned_on_another_env_is_refused(tmp_path, monkeypatch, capsys):
+    args = ["method=tuned/pendulum/texb", "env=tiago_reach", f"hydra.run.dir={tmp_path / 'run'}"]
+    line = one_line_exit_2(run_main, args, monkeypatch, capsys)
+    assert line == (
+        "irlbench: invalid config: method=tuned/pendulum/texb was tuned on env pendulum, not on env=tiago_reach; "
+        "use env=pendulum, or one tuned on tiago_reach: tuned/tiago_reach/exbal, tuned/tiago_reach/gail, "
+        "tuned/tiago_reach/texb, tuned/tiago_reach/twcirl"
+    )

@@ -2,6 +2,7 @@
 own fields and within its schema, tuning seeds avoid the report's, a trial job is a plain RunConfig."""
 
 import dataclasses
+import json
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,7 @@ from irlbench.registry import METHODS
 from irlbench.run import config_dir
 from irlbench.tune.schema import REPORT_SEEDS, TuneRunConfig
 from irlbench.tune.space import SearchParam, check_space, trial_run_config
+from tests.conftest import REPO
 from tests.helpers import compose_run
 
 CONF = Path(config_dir())
@@ -69,12 +71,24 @@ def test_search_space_is_the_methods_own_fields_within_its_schema(method):
     assert compose_tune(f"method={method}").tune.space.keys() == space.keys()
 
 
-@pytest.mark.parametrize("seeds", ["[100,4]", "[0]", "[100,100]", "[]"])
+@pytest.mark.parametrize("seeds", ["[100,4]", "[0]", "[5]", "[9,100]", "[100,100]", "[]"])
 def test_tuning_seeds_must_be_distinct_and_not_the_reports(seeds):
     with pytest.raises(ConfigError) as err:
         compose_tune(f"tune.seeds={seeds}")
     assert str(err.value).startswith("invalid config: tune.seeds must be") and "\n" not in str(err.value)
-    assert list(REPORT_SEEDS) == [0, 1, 2, 3, 4]
+
+
+def test_the_reserved_seeds_cover_every_committed_report_job():
+    """REPORT_SEEDS is the one list of the reports' training seeds: each committed job (but the transfer
+    jobs, whose seeds are their sources' + 100) trained on one of them."""
+    seeds = {
+        (record["method"], record["seed"])
+        for path in (REPO / "reports" / "data").glob("**/summary.json")
+        for record in [json.loads(path.read_text())]
+    }
+    assert seeds, "no committed job found"
+    assert {seed for method, seed in seeds if method != "transfer"} <= set(REPORT_SEEDS)
+    assert max(seed for method, seed in seeds if method != "transfer") == REPORT_SEEDS.stop - 1  # none idle
 
 
 @pytest.mark.parametrize(

@@ -36,7 +36,7 @@ def main(cfg: DictConfig) -> float | None:
 
     overrides = list(HydraConfig.get().overrides.task)
     try:
-        check_choices(HydraConfig.get().runtime.choices)
+        check_choices(HydraConfig.get().runtime.choices, cfg.env.name)
         tuning = to_run_config(cfg)
         study = run_study(tuning, overrides, command_line(overrides))
     except ConfigError as exc:

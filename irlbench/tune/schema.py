@@ -13,9 +13,11 @@ from omegaconf import MISSING
 from irlbench.config import RunConfig, require
 from irlbench.tune.space import SearchParam, check_space
 
-# The seeds of the published comparison (multirun_scripts/pendulum.sh): tuning on them would let the
-# report measure the tuned configs on the very runs that chose them.
-REPORT_SEEDS = range(5)
+# The training seeds of every committed report (reports/data: Pendulum 0-9, TIAGo 0-4; transfer jobs
+# retrain on their sources' rewards with seed + 100), the one list the multirun_scripts' seeds must stay
+# within (tests/test_tune.py checks it against every committed job): tuning on them would let a report
+# measure the tuned configs on the very runs that chose them.
+REPORT_SEEDS = range(10)
 
 
 @dataclass
