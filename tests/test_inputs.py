@@ -1,0 +1,120 @@
+"""Bad input on the command line: one line naming what is wrong and what is accepted, exit 2, nothing run.
+
+The entry points run in-process (``run_hydra_main`` as ``python -m`` calls it): Hydra parses ``sys.argv``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+from irlbench.config import MAX_DEMO_TRAJECTORIES
+from irlbench.demos import Demonstrations
+from irlbench.errors import ConfigError
+from irlbench.run import main as run_main
+from irlbench.run import run_hydra_main
+from irlbench.tune.__main__ import main as tune_main
+from tests.helpers import compose_run
+
+
+def one_line_exit_2(entry, args: list[str], monkeypatch, capsys) -> str:
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+    monkeypatch.setattr(sys, "argv", ["irlbench", *args])
+    with pytest.raises(SystemExit) as exited:
+        run_hydra_main(entry)
+    assert exited.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1, lines
+    return lines[0]
+
+
+@pytest.mark.parametrize(
+    "override, expected",
+    [
+        ("method.alpah=0.2", "method.alpah: no such key in method; its keys, closest first: alpha, "),
+        ("seed=abc", "seed: Value 'abc' of type 'str' could not be converted to Integer"),
+        ("method=texbb", "method=texbb is no option of method; its options, closest first: texb, exbal, "),
+        ("method=tuned/pendulum/texbb", "its options, closest first: tuned/pendulum/texb, tuned/pendulum/exbal, "),
+        (
+            "method=texb_config",
+            "method=texb_config is a schema, not an option of method; its options, closest first: texb,",
+        ),
+    ],
+)
+def test_hydra_errors_are_one_line_with_the_valid_choices_closest_first(
+    override, expected, tmp_path, monkeypatch, capsys
+):
+    line = one_line_exit_2(run_main, [override, f"hydra.run.dir={tmp_path / 'run'}"], monkeypatch, capsys)
+    assert line.startswith("irlbench: invalid config: ") and expected in line
+    assert "_config" not in line.replace("texb_config is a schema", "")  # the schemas are no options
+    assert not (tmp_path / "run" / "summary.json").exists()  # nothing ran
+
+
+def test_the_tuning_entry_point_reports_hydra_errors_the_same_way(tmp_path, monkeypatch, capsys):
+    line = one_line_exit_2(tune_main, ["method=gaill", f"hydra.run.dir={tmp_path / 'run'}"], monkeypatch, capsys)
+    assert "method=gaill is no option of method; its options, closest first: gail," in line
+    line = one_line_exit_2(tune_main, ["tune.n_trial=3", f"hydra.run.dir={tmp_path / 'run'}"], monkeypatch, capsys)
+    assert "tune.n_trial: no such key in tune; its keys, closest first: n_trials," in line
+
+
+def test_an_output_folder_that_cannot_be_created_is_refused(monkeypatch, capsys):
+    line = one_line_exit_2(run_main, ["hydra.run.dir=/proc/irlbench-x"], monkeypatch, capsys)
+    assert line.startswith("irlbench: invalid config: hydra.run.dir /proc/irlbench-x cannot be created")
+    line = one_line_exit_2(run_main, ["-m", "seed=0", "hydra.sweep.dir=/proc/irlbench-y"], monkeypatch, capsys)
+    assert "hydra.sweep.dir /proc/irlbench-y cannot be created" in line
+
+
+def test_zero_parallel_jobs_are_refused(tmp_path, monkeypatch, capsys):
+    args = ["-m", "seed=0", "hydra.launcher.n_jobs=0", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
+    line = one_line_exit_2(run_main, args, monkeypatch, capsys)
+    assert "hydra.launcher.n_jobs must be >= 1, or negative" in line
+    assert not (tmp_path / "sweep").exists()
+
+
+def test_a_demonstrations_count_beyond_the_bound_is_refused():
+    with pytest.raises(ConfigError, match=r"demos.n_trajectories must be in \[1, 1000\] \(got 1000000\)"):
+        compose_run("demos.n_trajectories=1000000")
+    assert compose_run(f"demos.n_trajectories={MAX_DEMO_TRAJECTORIES}").demos.n_trajectories == 1000
+
+
+def test_a_demonstrations_file_must_hold_the_configured_count(tmp_path):
+    path = tmp_path / "demos.npz"
+    rng = np.random.default_rng(0)
+    Demonstrations(
+        "Pendulum-v1", rng.normal(size=(3, 201, 3)), rng.normal(size=(3, 200, 1)), np.zeros(3), np.zeros(3)
+    ).save(path)
+    with pytest.raises(ConfigError) as err:
+        compose_run(f"demos.path={path}", "demos.n_trajectories=10")
+    assert str(err.value) == (
+        f"invalid config: demos.n_trajectories must be the 3 trajectories of demos.path {path} "
+        "(set demos.n_trajectories=3) (got 10)"
+    )
+    assert compose_run(f"demos.path={path}", "demos.n_trajectories=3").demos.path == str(path)
+    # an unreadable file is left to the job's setup, which records why in its summary.json
+    assert compose_run(f"demos.path={tmp_path / 'missing.npz'}").demos.path.endswith("missing.npz")
+
+
+def test_a_device_this_machine_lacks_is_refused(monkeypatch):
+    import torch
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    for device in ("cuda", "cuda:1", "gpu"):
+        with pytest.raises(ConfigError, match=r"device must be a torch device available here \(auto, cpu\)"):
+            compose_run(f"device={device}")
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
+    assert compose_run("device=cuda:0").device == "cuda:0"
+    with pytest.raises(ConfigError, match=r"available here \(auto, cpu, cuda, cuda:0\) \(got 'cuda:1'\)"):
+        compose_run("device=cuda:1")
+
+
+def test_a_config_tuned_on_another_env_is_refused(tmp_path, monkeypatch, capsys):
+    args = ["method=tuned/pendulum/texb", "env=tiago_reach", f"hydra.run.dir={tmp_path / 'run'}"]
+    line = one_line_exit_2(run_main, args, monkeypatch, capsys)
+    assert line == (
+        "irlbench: invalid config: method=tuned/pendulum/texb was tuned on env pendulum, not on env=tiago_reach; "
+        "use env=pendulum, or one tuned on tiago_reach: tuned/tiago_reach/exbal, tuned/tiago_reach/gail, "
+        "tuned/tiago_reach/texb, tuned/tiago_reach/twcirl"
+    )
