@@ -129,6 +129,10 @@ def one(fields: str) -> str:
         ),
         (one("quantity: early_score, subject: 'texb[features=task]'"), "labels with a bracket go in kinds competitive"),
         (one("quantity: reward_recovery_epic, subject: x, against: [y]"), "kind ranks takes no against"),
+        (
+            one("quantity: early_score, subject: x, confirmed: {below_own: reward_recovery_epic}"),
+            "confirmed.below_own takes a curve statistic or final_iqm",
+        ),
     ],
 )
 def test_a_rules_file_off_the_schema_is_a_one_line_error(tmp_path, text, message):

@@ -99,7 +99,7 @@ class Quantity:
     """A number per method computed from its jobs' curves (``curve_stats.per_job_curve_stats``)."""
 
     description: str
-    column: str  # of the per-job curve statistics, or of the aggregate table for ``iqm``
+    column: str  # of the per-job curve statistics, or (by summary) of the aggregate, recovery or jobs table
     summary: str  # "mean" (std over seeds as spread), "median_reached", "std", "iqm", "recovery", "return"
 
 
@@ -124,6 +124,7 @@ QUANTITIES = {
     "final_return": Quantity("mean final true return over seeds, 95% t-interval", "final_return", "return"),
 }
 SPREAD_SUMMARIES = ("mean", "recovery")  # quantities with a std over seeds: the ones ``exceeds`` compares
+OTHER_TABLES = ("recovery", "return")  # quantities from tables ``method_values`` does not read (``quantity_values``)
 
 
 @dataclass(frozen=True)
@@ -198,6 +199,8 @@ def _rule(data: object, where: str) -> Rule:
         raise ClaimsError(f"{where}: confirmed takes rank, at_least, below_own (got {confirmed!r})")
     if confirmed.get("below_own") is not None and confirmed["below_own"] not in QUANTITIES:
         raise ClaimsError(f"{where}: confirmed.below_own: unknown quantity {confirmed['below_own']!r}")
+    if confirmed.get("below_own") in QUANTITIES and QUANTITIES[confirmed["below_own"]].summary in OTHER_TABLES:
+        raise ClaimsError(f"{where}: confirmed.below_own takes a curve statistic or final_iqm")
     contradicted = data.get("contradicted") or []
     bad = [c for c in contradicted if c not in CONTRADICTIONS]
     if bad:
