@@ -210,6 +210,10 @@ def one(fields: str) -> str:
         ),
         (one("quantity: early_score, subject: 'texb[features=task]'"), "labels with a bracket go in kinds competitive"),
         (one("quantity: reward_recovery_epic, subject: x, against: [y]"), "kind ranks takes no against"),
+        (
+            one("quantity: early_score, subject: x, confirmed: {below_own: reward_recovery_epic}"),
+            "confirmed.below_own takes a curve statistic or final_iqm",
+        ),
     ],
 )
 def test_a_rules_file_off_the_schema_is_a_one_line_error(tmp_path, text, message):
@@ -301,6 +305,9 @@ def test_outperforms_needs_the_subject_interval_above_in_every_variant_set(tmp_p
     assert judged(tmp_path, OUTPERFORMS, ok, intervals(**cis)).iloc[0].verdict == "contradicted"
     few = jobs({"texb": 5, "twcirl": 2})
     assert judged(tmp_path, OUTPERFORMS, few, intervals(**cis)).iloc[0].verdict == "too few runs"
+    four = jobs({"texb": 5, "twcirl": 4})  # enough for a ranking (stats.MIN_RUNS), too few to compare intervals
+    row = judged(tmp_path, OUTPERFORMS, four, intervals(**cis)).iloc[0]
+    assert (row.verdict, row.reason) == ("too few runs", "fewer than 5 runs: twcirl")
 
 
 FASTER_START = """

@@ -29,7 +29,8 @@ variant set judged, a name with a bracket (``exbal[features=raw]``) is that exac
 an exact label is judged once per env, in the defaults set (where bare names are the bare labels); one of
 bare names only, in every variant set. A name without ok jobs leaves ``against``; a rule whose subject has
 none, or with no ``against`` label left, gives no row. Under ``stats.MIN_RUNS`` runs of any judged label
-the verdict is "too few runs".
+the verdict is "too few runs" (under ``stats.MIN_INTERVAL_RUNS`` for the kinds that compare intervals,
+``INTERVAL_KINDS``).
 
 - ``competitive`` (quantity ``final_iqm``): the subject's final IQM interval against that of the best of
   ``against`` (the highest IQM): confirmed when the two overlap or the subject's lies above,
@@ -103,7 +104,7 @@ class Quantity:
     """A number per method computed from its jobs' curves (``curve_stats.per_job_curve_stats``)."""
 
     description: str
-    column: str  # of the per-job curve statistics, or of the aggregate table for ``iqm``
+    column: str  # of the per-job curve statistics, or (by summary) of the aggregate, recovery or jobs table
     summary: str  # "mean" (std over seeds as spread), "median_reached", "std", "iqm", "recovery", "return"
 
 
@@ -128,6 +129,7 @@ QUANTITIES = {
     "final_return": Quantity("mean final true return over seeds, 95% t-interval", "final_return", "return"),
 }
 SPREAD_SUMMARIES = ("mean", "recovery")  # quantities with a std over seeds: the ones ``exceeds`` compares
+OTHER_TABLES = ("recovery", "return")  # quantities from tables ``method_values`` does not read (``quantity_values``)
 
 
 @dataclass(frozen=True)
@@ -203,6 +205,8 @@ def _rule(data: object, where: str) -> Rule:
         raise ClaimsError(f"{where}: confirmed takes rank, at_least, below_own (got {confirmed!r})")
     if confirmed.get("below_own") is not None and confirmed["below_own"] not in QUANTITIES:
         raise ClaimsError(f"{where}: confirmed.below_own: unknown quantity {confirmed['below_own']!r}")
+    if confirmed.get("below_own") in QUANTITIES and QUANTITIES[confirmed["below_own"]].summary in OTHER_TABLES:
+        raise ClaimsError(f"{where}: confirmed.below_own takes a curve statistic or final_iqm")
     contradicted = data.get("contradicted") or []
     bad = [c for c in contradicted if c not in CONTRADICTIONS]
     if bad:
@@ -604,7 +608,7 @@ def claims_table(
                 own = method_values(rule.below_own, env_jobs, env_aggregate) if rule.below_own else None
                 subject = labels.get(rule.subject) if rule.subject else None
                 named_rule = rule if subject is None else replace(rule, subject=subject)
-                needed = MIN_INTERVAL_RUNS if rule.kind == "matches" else MIN_RUNS
+                needed = MIN_INTERVAL_RUNS if rule.kind in INTERVAL_KINDS else MIN_RUNS
                 few = [f"{m} ({runs.get(m, 0)})" for m in compared if m in values and runs.get(m, 0) < needed]
                 if few:
                     outcome, reason = TOO_FEW_RUNS, f"fewer than {needed} runs: {', '.join(few)}"
@@ -676,9 +680,10 @@ def _named_verdict(
         value, n = values[subject], int(runs[subject])
         return *_published_check(rule, subject, value, n), _published_values(rule, subject, value, n)
     shown = ", ".join(f"{m} {_fmt(values[m])}" for m in [*subjects, *against])
-    few = [m for m in [*subjects, *against] if runs[m] < MIN_RUNS]
+    needed = MIN_INTERVAL_RUNS if rule.kind in INTERVAL_KINDS else MIN_RUNS
+    few = [m for m in [*subjects, *against] if runs[m] < needed]
     if few:
-        return TOO_FEW_RUNS, f"fewer than {MIN_RUNS} runs: {', '.join(few)}", shown
+        return TOO_FEW_RUNS, f"fewer than {needed} runs: {', '.join(few)}", shown
     if rule.kind == "competitive":
         return *_competitive(subjects[0], against, values), shown
     if rule.kind == "outperforms":
