@@ -11,8 +11,15 @@ Per job, only what a report or a documented command reads, each once:
   elsewhere), the policy re-saved as the policy that acts: SB3 stores Adam's moments beside the weights (two
   thirds of the file) and the critic beside the actor (half the weights), which only continued training
   would read; ``PPO.load`` gives the same actions from either file;
-- the demonstrations: ``demos.npz`` where they came from a user's file, else ``demos.sha256``, checked
-  first to record again bit for bit (``irlbench.demos.job_demonstrations`` reads either).
+- the demonstrations, each content once: in the store ``demos/`` beside the archive (``DEST_DIR/../demos``, so
+  ``reports/data/demos`` for ``reports/data/<sweep>``) as ``<checksum>.npz``, the job keeping ``demos.sha256``
+  (``irlbench.demos`` describes the store and how a job finds it); a job already archived points to a stored file
+  that is copied into this store; nothing is recorded again.
+
+``--in-place --record-missing`` recovers an archive whose jobs point to demonstrations stored nowhere (archives
+before the store): it records the scripted expert with this checkout, each (env, n_trajectories, seed) once, and
+stores the recording; where its checksum is not the job's, the job points to it and keeps the fact in
+``demos.rerecorded.json`` (``irlbench.demos.Rerecording``), which the report's provenance lists.
 
 Not kept: ``reward_model.pt`` (``reward.pt`` is the same reward), Hydra's ``.hydra/`` and the logs; of a
 reward-transfer job, its ``reward.pt`` (its source's, copied), its ``eval_rollouts.npz`` (the report reads a job's
@@ -32,9 +39,22 @@ import numpy as np
 import torch
 
 from irlbench.algos.transfer import TRANSFER
-from irlbench.demos import CHECKSUM_FILE, JOB_FILE, store_checksum
-from irlbench.errors import InputError
+from irlbench.demos import (
+    CHECKSUM_FILE,
+    JOB_FILE,
+    RERECORDED_FILE,
+    STORE,
+    Demonstrations,
+    Rerecording,
+    record_expert,
+    recording_platform,
+    scripted_source,
+    store_demonstrations,
+    stored_file,
+)
+from irlbench.errors import DemonstrationsError, InputError
 from irlbench.report.load import AGENT_STATE_EPISODES, EVAL_ROLLOUTS
+from irlbench.run import fail
 from irlbench.summary import JobSummary, find_job_dirs
 
 POLICY = "policy.zip"
@@ -45,8 +65,8 @@ KEPT = (
     "metrics.csv",
     REWARD,
     EVAL_ROLLOUTS,
-    JOB_FILE,
     CHECKSUM_FILE,  # so that an archive, or a sweep resumed from one, archives again without loss
+    RERECORDED_FILE,
     "vecnormalize.pkl",
     "robustness.csv",  # python -m irlbench.robustness, read by the report
 )
@@ -84,17 +104,37 @@ def _saved(state: dict) -> bytes:
     return buffer.getvalue()
 
 
-def archive_job(job_dir: Path, dest: Path, *, keep_policy: bool = True, keep_reward: bool = True) -> None:
-    """Copies what is kept of one job into ``dest`` (created), then slims it there; ``keep_reward=False`` drops
-    the reward and the evaluation rollouts that only serve to score it."""
+def archive_job(job_dir: Path, dest: Path, store: Path, *, keep_policy: bool = True, keep_reward: bool = True) -> None:
+    """Copies what is kept of one job into ``dest`` (created), its demonstrations into ``store``, then slims it
+    there; ``keep_reward=False`` drops the reward and the evaluation rollouts that only serve to score it."""
     dest.mkdir(parents=True, exist_ok=True)
     dropped = (() if keep_policy else POLICY_FILES) + (() if keep_reward else (REWARD, EVAL_ROLLOUTS))
     for name in (n for n in KEPT if n not in dropped):
         if (job_dir / name).is_file():
             shutil.copy2(job_dir / name, dest / name)
+    if (job_dir / JOB_FILE).is_file():
+        shutil.copy2(job_dir / JOB_FILE, dest / JOB_FILE)
+    elif (job_dir / CHECKSUM_FILE).is_file():
+        checksum = (job_dir / CHECKSUM_FILE).read_text().strip()
+        if not (store / f"{checksum}.npz").is_file():
+            store.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(stored_file(job_dir, checksum), store / f"{checksum}.npz")
     if keep_policy and (job_dir / POLICY).is_file():
         acting_policy(job_dir / POLICY, dest / POLICY)
-    slim_job(dest)
+    slim_job(dest, store)
+
+
+def unstored_demonstrations(jobs: list[Path], store: Path) -> list[Path]:
+    """The jobs whose ``demos.sha256`` (and no ``demos.npz``) names a file neither in ``store`` nor in the
+    store of a folder above the job."""
+    unstored = []
+    for job in jobs:
+        if (job / JOB_FILE).is_file() or not (job / CHECKSUM_FILE).is_file():
+            continue
+        checksum = (job / CHECKSUM_FILE).read_text().strip()
+        if not (store / f"{checksum}.npz").is_file() and stored_file(job, checksum) is None:
+            unstored.append(job)
+    return unstored
 
 
 def agent_states_only(rollouts_npz: Path, n_episodes: int) -> None:
@@ -111,15 +151,43 @@ def agent_states_only(rollouts_npz: Path, n_episodes: int) -> None:
     tmp.replace(rollouts_npz)
 
 
-def slim_job(job_dir: Path) -> None:
-    """In place: scripted-expert demos to their checksum, the evaluation rollouts to what the report reads,
-    the policy to the policy that acts (``acting_policy``)."""
-    if (job_dir / JOB_FILE).is_file() and not store_checksum(job_dir):
-        print(f"kept {job_dir / JOB_FILE}: a demos.path file, or not what the scripted expert records", file=sys.stderr)
+def slim_job(job_dir: Path, store: Path) -> None:
+    """In place: the demonstrations into ``store`` (the job keeps their checksum), the evaluation rollouts to
+    what the report reads, the policy to the policy that acts (``acting_policy``)."""
+    if (job_dir / JOB_FILE).is_file():
+        checksum = store_demonstrations(Demonstrations.load(job_dir / JOB_FILE), store)
+        (job_dir / CHECKSUM_FILE).write_text(checksum + "\n")
+        (job_dir / JOB_FILE).unlink()
     if (job_dir / EVAL_ROLLOUTS).is_file():
         agent_states_only(job_dir / EVAL_ROLLOUTS, AGENT_STATE_EPISODES)
     if (job_dir / POLICY).is_file():
         acting_policy(job_dir / POLICY, job_dir / POLICY)
+
+
+def adopt_recording(job_dir: Path, demos: Demonstrations, store: Path, code_revision: str) -> bool:
+    """Stores ``demos``, a new recording of what a job's ``demos.sha256`` names; where it is another content,
+    points the job to it and records that in ``demos.rerecorded.json``. True where it is the job's own."""
+    original = (job_dir / CHECKSUM_FILE).read_text().strip()
+    checksum = store_demonstrations(demos, store)
+    if checksum != original:
+        Rerecording(original, checksum, code_revision, recording_platform()).save(job_dir)
+        (job_dir / CHECKSUM_FILE).write_text(checksum + "\n")
+    return checksum == original
+
+
+def record_missing(jobs: list[Path], store: Path) -> None:
+    """``adopt_recording`` for every job in ``unstored_demonstrations(jobs)``, with this checkout's
+    ``record_expert``, each (env, n_trajectories, seed) recorded once."""
+    from irlbench.trainer import git_revision  # the trainer's imports (SB3) only where something is recorded
+
+    recordings: dict[tuple[str, int, int], Demonstrations] = {}
+    revision = git_revision()
+    for job in unstored_demonstrations(jobs, store):
+        source = scripted_source(job)
+        if source not in recordings:
+            recordings[source] = record_expert(*source)
+        own = adopt_recording(job, recordings[source], store, revision)
+        print(f"{job}: {'recovered' if own else 're-recorded'}")
 
 
 def job_dirs(root: Path) -> list[Path]:
@@ -140,17 +208,36 @@ def main(argv: list[str] | None = None) -> None:
         "--policies", nargs="+", metavar="METHOD", help="keep the policies of these methods only (default: all)"
     )
     policies.add_argument("--no-policies", action="store_true", help="keep no policy (no command replays them)")
+    parser.add_argument(
+        "--record-missing",
+        action="store_true",
+        help="with --in-place: record and store the demonstrations that jobs point to but no store holds",
+    )
     args = parser.parse_args(argv)
     if args.in_place == (args.dest is not None):
         parser.error("give DEST_DIR, or --in-place without it")
+    if args.record_missing and not args.in_place:
+        parser.error("--record-missing goes with --in-place")
     jobs = job_dirs(args.source)
     if not jobs:
         sys.exit(f"irlbench: no job (summary.json) under {args.source}")
+    archive = (args.source if args.in_place else args.dest).resolve()
+    store = archive.parent / STORE
     try:
+        if archive == store:
+            raise InputError(f"the archive {archive} would be its own demonstrations store: name it otherwise")
         if args.in_place:
+            if args.record_missing:
+                record_missing(jobs, store)
             for job in jobs:
-                slim_job(job)
+                slim_job(job, store)
         else:
+            unstored = unstored_demonstrations(jobs, store)
+            if unstored:
+                raise DemonstrationsError(
+                    f"{len(unstored)} jobs point to demonstrations stored nowhere above them nor in {store}, e.g. "
+                    f"{unstored[0]}: run python -m irlbench.archive --in-place --record-missing on their archive"
+                )
             shutil.rmtree(args.dest, ignore_errors=True)
             for job in jobs:
                 method = JobSummary.load(job).method
@@ -161,14 +248,15 @@ def main(argv: list[str] | None = None) -> None:
                 archive_job(
                     job,
                     args.dest / job.relative_to(args.source.resolve()),
+                    store,
                     keep_policy=keep_policy,
                     keep_reward=original,
                 )
     except InputError as exc:
-        sys.exit(f"irlbench: {exc}")
+        fail(exc)
     target = args.source if args.in_place else args.dest
     size = sum(f.stat().st_size for f in target.rglob("*") if f.is_file())
-    print(f"archived {len(jobs)} jobs in {target} ({size / 2**20:.1f} MiB)")
+    print(f"archived {len(jobs)} jobs in {target} ({size / 2**20:.1f} MiB), their demonstrations in {store}")
 
 
 if __name__ == "__main__":

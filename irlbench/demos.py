@@ -1,4 +1,4 @@
-"""Expert demonstrations: one typed container, a documented ``.npz`` format, a cache.
+"""Expert demonstrations: one typed container, a documented ``.npz`` format, a cache, the archives' store.
 
 File format (``numpy.savez``, version 1), N trajectories of fixed length T:
 
@@ -16,19 +16,40 @@ key                 shape / dtype       meaning
 State ``s_k`` of trajectory ``n`` carries the normalized timestep ``t_k = k / T`` and the
 trajectory id ``n``; both are derived from the layout rather than stored.
 
-A job folder holds its demonstrations as ``demos.npz``, or, once archived
-(``python -m irlbench.archive``), as ``demos.sha256`` alone where they came from the
-scripted expert: those are a pure function of (env, n_trajectories, seed), so ``job_demonstrations``
-records them again and checks the checksum instead of committing one copy per job.
+A job folder holds its demonstrations as ``demos.npz`` (the trainer writes it). An archive
+(``python -m irlbench.archive``) keeps each content once, in a **store**: the folder ``demos/`` of the
+archive root, the folder that holds the archived sweeps (``reports/data/demos/`` for
+``reports/data/<sweep>/...``; ``my_archives/demos/`` for ``my_archives/<sweep>``). A stored file is
+``demos/<checksum>.npz`` (``np.savez_compressed``, the format above), named by its content's ``checksum()``;
+the archived job keeps ``demos.sha256``, one line: that checksum. ``job_demonstrations`` finds the file
+by walking up from the job folder to the first ancestor whose ``demos/`` holds it, and checks its content
+against its name; it never records anything, so reading an archive needs no bit-exact re-recording
+(MuJoCo + mink recordings differ in their last bits between BLAS kernels and mujoco versions).
+A job whose original demonstrations were lost and recorded again (``python -m irlbench.archive --in-place
+DIR --record-missing``) also holds ``demos.rerecorded.json`` (``Rerecording``): its original checksum,
+the stored one, and the code and platform that recorded it; the report's summary says so
+(``irlbench.report.provenance.rerecorded_demonstrations``).
+
+The cache of recordings (``load_or_record``, ``demos.cache_dir``, shared by every checkout) is keyed by
+everything that records them: env, env options, count, seed, and ``recording_version``, a hash of the
+env's and expert's source (the files of the env's package) and of ``record_expert``. A source hash rather
+than a version constant: a constant is forgotten on an edit, and no test could tie it to a recorded
+checksum, which differs between BLAS kernels; the hash costs about 5 ms here and, after an edit, one
+re-recording.
 """
 
 from __future__ import annotations
 
 import hashlib
+import inspect
+import json
 import os
+import platform
 import zipfile
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -39,7 +60,9 @@ from irlbench.errors import DemonstrationsError
 
 FORMAT_VERSION = 1
 JOB_FILE = "demos.npz"  # a job's demonstrations, as the trainer writes them
-CHECKSUM_FILE = "demos.sha256"  # in an archived job instead: the scripted expert's demos' ``checksum()``
+CHECKSUM_FILE = "demos.sha256"  # in an archived job instead: the ``checksum()`` of its file in the store
+RERECORDED_FILE = "demos.rerecorded.json"  # beside it where the stored file is a re-recording (``Rerecording``)
+STORE = "demos"  # the store: <archive root>/demos/<checksum>.npz
 _KEYS = ("format_version", "env_id", "observations", "actions", "returns", "successes")
 
 
@@ -89,11 +112,11 @@ class Demonstrations:
         """Trajectory id of each row of ``states``."""
         return np.repeat(np.arange(self.n_trajectories), self.horizon + 1)
 
-    def save(self, path: str | Path) -> Path:
+    def save(self, path: str | Path, compressed: bool = False) -> Path:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp.npz")  # per process: tuning workers share a cache
-        np.savez(
+        (np.savez_compressed if compressed else np.savez)(
             tmp,
             format_version=FORMAT_VERSION,
             env_id=self.env_id,
@@ -163,10 +186,13 @@ class Demonstrations:
         ]
 
 
-def record_expert(env_name: str, n_trajectories: int, seed: int) -> Demonstrations:
-    """Roll out the env's scripted expert for ``n_trajectories`` seeded episodes."""
+def record_expert(
+    env_name: str, n_trajectories: int, seed: int, env_kwargs: Mapping[str, Any] | None = None
+) -> Demonstrations:
+    """Roll out the env's scripted expert for ``n_trajectories`` seeded episodes, in the env made with
+    ``env_kwargs`` (default: its default options, as the trainer records them whatever the job's options)."""
     info = ENVS[env_name]
-    env = gym.make(info.gym_id)
+    env = gym.make(info.gym_id, **(env_kwargs or {}))
     expert = info.make_expert(env)
     all_obs, all_acts, returns, successes = [], [], [], []
     for episode in range(n_trajectories):
@@ -193,68 +219,142 @@ def record_expert(env_name: str, n_trajectories: int, seed: int) -> Demonstratio
     )
 
 
-def load_or_record(env_name: str, n_trajectories: int, seed: int, cache_dir: str | Path) -> Demonstrations:
-    """Demonstrations cached by (env, n_trajectories, seed) under ``cache_dir``."""
-    path = _cache_path(env_name, n_trajectories, seed, cache_dir)
+def recording_version(env_name: str) -> str:
+    """Hash of the code that records an env's demonstrations: every ``.py`` file of the package that defines
+    its ``EnvInfo`` (the env, its expert, the registry, the noise wrappers) and ``record_expert``."""
+    package = Path(inspect.getfile(type(ENVS[env_name]))).parent
+    digest = hashlib.sha256(inspect.getsource(record_expert).encode())
+    for source in sorted(package.glob("*.py")):
+        digest.update(source.name.encode() + source.read_bytes())
+    return digest.hexdigest()
+
+
+def load_or_record(
+    env_name: str,
+    n_trajectories: int,
+    seed: int,
+    cache_dir: str | Path,
+    env_kwargs: Mapping[str, Any] | None = None,
+) -> Demonstrations:
+    """``record_expert``'s demonstrations, cached under ``cache_dir`` by all it records them from."""
+    path = _cache_path(env_name, n_trajectories, seed, cache_dir, env_kwargs or {})
     if path.is_file():
         return Demonstrations.load(path)
-    demos = record_expert(env_name, n_trajectories, seed)
+    demos = record_expert(env_name, n_trajectories, seed, env_kwargs)
     demos.save(path)
     return demos
 
 
-def job_demonstrations(job_dir: str | Path, cache_dir: str | Path | None = None) -> Demonstrations:
-    """The demonstrations a job trained on: its ``demos.npz``, or where an archive left only
-    ``demos.sha256``, the scripted expert's demonstrations for the job's (env, n_trajectories, seed),
-    from ``cache_dir`` (default: the job's ``demos.cache_dir``) or recorded again, checked against that
-    checksum. A mismatch or a folder with neither file is a one-line ``DemonstrationsError``."""
+def _cache_path(
+    env_name: str, n_trajectories: int, seed: int, cache_dir: str | Path, env_kwargs: Mapping[str, Any]
+) -> Path:
+    key = json.dumps(
+        [FORMAT_VERSION, env_name, dict(env_kwargs), n_trajectories, seed, recording_version(env_name)],
+        sort_keys=True,
+    )
+    digest = hashlib.sha256(key.encode()).hexdigest()[:16]
+    return Path(cache_dir).expanduser() / f"{env_name}_n{n_trajectories}_seed{seed}_{digest}.npz"
+
+
+def store_demonstrations(demos: Demonstrations, store: str | Path) -> str:
+    """Writes ``demos`` into the store folder as ``<checksum>.npz``, compressed, unless it is there already;
+    returns the checksum (what a job's ``demos.sha256`` says)."""
+    checksum = demos.checksum()
+    path = Path(store) / f"{checksum}.npz"
+    if not path.is_file():
+        demos.save(path, compressed=True)
+    return checksum
+
+
+def stored_file(job_dir: str | Path, checksum: str) -> Path | None:
+    """``<ancestor>/demos/<checksum>.npz`` of the nearest ancestor of ``job_dir`` that holds it, else None."""
+    for ancestor in Path(job_dir).resolve().parents:
+        path = ancestor / STORE / f"{checksum}.npz"
+        if path.is_file():
+            return path
+    return None
+
+
+def load_stored(path: str | Path) -> Demonstrations:
+    """A stored file, checked against its name (a one-line ``DemonstrationsError`` where they differ)."""
+    path = Path(path)
+    demos = Demonstrations.load(path)
+    if demos.checksum() != path.stem:
+        raise DemonstrationsError(f"stored demonstrations {path} hold content {demos.checksum()[:12]}, not their name")
+    return demos
+
+
+def job_demonstrations(job_dir: str | Path) -> Demonstrations:
+    """The demonstrations a job trained on (or their re-recording, where its ``Rerecording`` says so): its
+    ``demos.npz``, or the stored file its ``demos.sha256`` names (``stored_file``). Never recorded here. A
+    folder with neither file, or a checksum stored nowhere above the job, is a one-line ``DemonstrationsError``."""
     job_dir = Path(job_dir)
     if (job_dir / JOB_FILE).is_file():
         return Demonstrations.load(job_dir / JOB_FILE)
     if not (job_dir / CHECKSUM_FILE).is_file():
         raise DemonstrationsError(f"job {job_dir} holds neither {JOB_FILE} nor {CHECKSUM_FILE}")
-    recorded = (job_dir / CHECKSUM_FILE).read_text().strip()
-    env, n_trajectories, seed, config_cache_dir = _scripted_source(job_dir)
-    demos = load_or_record(env, n_trajectories, seed, cache_dir or config_cache_dir)
-    if demos.checksum() != recorded:  # a cached file from another irlbench: record afresh before judging
-        demos = record_expert(env, n_trajectories, seed)
-        if demos.checksum() != recorded:
-            raise DemonstrationsError(
-                f"job {job_dir}: the scripted {env} expert's {n_trajectories} demonstrations for seed {seed} "
-                f"record with checksum {demos.checksum()[:12]}, the job's {CHECKSUM_FILE} says {recorded[:12]}: "
-                "the expert or env changed since; run the irlbench revision in its summary.json"
-            )
-        demos.save(_cache_path(env, n_trajectories, seed, cache_dir or config_cache_dir))
-    return demos
+    checksum = (job_dir / CHECKSUM_FILE).read_text().strip()
+    path = stored_file(job_dir, checksum)
+    if path is None:
+        raise DemonstrationsError(
+            f"job {job_dir}: no folder above it holds its demonstrations {STORE}/{checksum}.npz; copy the "
+            f"archive's {STORE}/ folder (python -m irlbench.archive writes it) beside the archived sweeps"
+        )
+    return load_stored(path)
 
 
-def store_checksum(job_dir: str | Path, cache_dir: str | Path | None = None) -> bool:
-    """Replaces a job's ``demos.npz`` by ``demos.sha256`` where the scripted expert records the same
-    arrays again (bit for bit); keeps the file where the demos came from a user's file (``demos.path``)
-    or record otherwise. True where it replaced it."""
-    job_dir = Path(job_dir)
-    demos = Demonstrations.load(job_dir / JOB_FILE)
-    try:
-        env, n_trajectories, seed, config_cache_dir = _scripted_source(job_dir)
-    except DemonstrationsError:
-        return False
-    again = load_or_record(env, n_trajectories, seed, cache_dir or config_cache_dir)
-    if again.checksum() != demos.checksum():
-        again = record_expert(env, n_trajectories, seed)
-        if again.checksum() != demos.checksum():
-            return False
-    (job_dir / CHECKSUM_FILE).write_text(demos.checksum() + "\n")
-    (job_dir / JOB_FILE).unlink()
-    return True
+@dataclass(frozen=True)
+class Rerecording:
+    """``demos.rerecorded.json``: a job's original demonstrations were not kept; the stored file is the
+    scripted expert's recording of the same (env, n_trajectories, seed) on another platform, which
+    differs from the original in its last bits (another BLAS kernel or mujoco version)."""
+
+    original: str  # the checksum of the demonstrations the job trained on
+    stored: str  # the checksum of the stored re-recording (the job's demos.sha256)
+    code_revision: str  # the irlbench revision whose record_expert recorded it
+    platform: str  # CPU, BLAS library and kernel, numpy and mujoco versions (``recording_platform``)
+
+    def save(self, job_dir: str | Path) -> None:
+        (Path(job_dir) / RERECORDED_FILE).write_text(json.dumps(asdict(self), indent=1) + "\n")
+
+    @classmethod
+    def load(cls, job_dir: str | Path) -> Rerecording | None:
+        """The job's record, or None where its demonstrations are the originals."""
+        path = Path(job_dir) / RERECORDED_FILE
+        if not path.is_file():
+            return None
+        try:
+            return cls(**json.loads(path.read_text()))
+        except (ValueError, TypeError) as exc:
+            raise DemonstrationsError(f"{path} is not a re-recording record ({exc})") from None
 
 
-def _scripted_source(job_dir: Path) -> tuple[str, int, int, str]:
-    """(env, n_trajectories, seed, cache_dir) of a job whose demos came from the scripted expert."""
-    config = OmegaConf.load(job_dir / "config.yaml")
+def recording_platform() -> str:
+    """What a recording's last bits depend on: CPU, BLAS library, version and kernel, numpy, mujoco."""
+    import mujoco
+    from threadpoolctl import threadpool_info
+
+    blas = [
+        f"{i['internal_api']} {i['version']} {i.get('architecture')}"
+        for i in threadpool_info()
+        if i["user_api"] == "blas"
+    ]
+    return f"{_cpu_model()}; BLAS {', '.join(blas) or 'unknown'}; numpy {np.__version__}; mujoco {mujoco.__version__}"
+
+
+def _cpu_model() -> str:
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.is_file():
+        for line in cpuinfo.read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    return platform.processor() or platform.machine()
+
+
+def scripted_source(job_dir: str | Path) -> tuple[str, int, int]:
+    """(env, n_trajectories, seed) of a job whose demonstrations came from the scripted expert (a one-line
+    ``DemonstrationsError`` where they came from a file, ``demos.path``)."""
+    config = OmegaConf.load(Path(job_dir) / "config.yaml")
     if config.demos.get("path"):
         raise DemonstrationsError(f"job {job_dir} trained on the demonstrations file {config.demos.path}")
-    return str(config.env.name), int(config.demos.n_trajectories), int(config.seed), str(config.demos.cache_dir)
-
-
-def _cache_path(env_name: str, n_trajectories: int, seed: int, cache_dir: str | Path) -> Path:
-    return Path(cache_dir).expanduser() / f"{env_name}_n{n_trajectories}_seed{seed}.npz"
+    return str(config.env.name), int(config.demos.n_trajectories), int(config.seed)

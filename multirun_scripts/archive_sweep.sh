@@ -2,7 +2,7 @@
 # Copy what the reports read of a sweep folder into a folder that can be committed, each thing once, so a
 # committed report is regenerated from committed data (irlbench/archive.py says what is kept): per job
 # summary.json, config.yaml, metrics.csv, reward.pt, eval_rollouts.npz, the policy (policy.zip as the policy
-# that acts: no optimizer state, critic zeroed; vecnormalize.pkl), and the scripted expert's demonstrations as their checksum.
+# that acts: no optimizer state, critic zeroed; vecnormalize.pkl), and the demonstrations' checksum (their file: DEST_DIR/../demos/).
 # Policies of every method unless KEEP_POLICIES names some (space-separated registry names) or is "none".
 # Usage: [KEEP_POLICIES="oracle texb"] archive_sweep.sh SWEEP_DIR DEST_DIR   (DEST_DIR is replaced)
 set -euo pipefail

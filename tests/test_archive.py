@@ -1,8 +1,11 @@
 """Archiving a sweep: each job keeps what the reports read, its policy as the policy that acts (no optimizer
-state, no critic: the same actions from PPO.load) and its scripted demonstrations as their checksum."""
+state, no critic: the same actions from PPO.load) and its demonstrations as the checksum of their file in the
+store beside the archive."""
 
 import io
 import zipfile
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,7 +15,16 @@ from stable_baselines3 import PPO
 
 from irlbench.archive import acting_policy
 from irlbench.archive import main as archive_main
-from irlbench.demos import CHECKSUM_FILE, JOB_FILE, job_demonstrations, record_expert
+from irlbench.demos import (
+    CHECKSUM_FILE,
+    JOB_FILE,
+    RERECORDED_FILE,
+    STORE,
+    Rerecording,
+    job_demonstrations,
+    record_expert,
+)
+from irlbench.report.provenance import rerecorded_demonstrations
 from irlbench.summary import JobSummary
 
 
@@ -57,27 +69,33 @@ def test_the_acting_policy_acts_as_trained_without_adam_moments_or_critic(traine
     np.testing.assert_array_equal(kept.predict(observations, deterministic=False)[0], stochastic)
 
 
-def test_an_archive_keeps_what_reports_read_each_once(trained_policy, tmp_path, capsys):
-    job = tmp_path / "sweep" / "method=texb,seed=2"
-    (job / ".hydra").mkdir(parents=True)
-    config = {"env": {"name": "pendulum"}, "seed": 2, "demos": {"n_trajectories": 3, "path": None}}
-    config["demos"]["cache_dir"] = str(tmp_path / "cache")
+def sweep_job(job: Path, seed: int = 2, git_revision: str = "unknown") -> Path:
+    """A finished pendulum job as the trainer leaves it, with its scripted demonstrations (3, for ``seed``)."""
+    job.mkdir(parents=True)
+    config = {"env": {"name": "pendulum"}, "seed": seed, "demos": {"n_trajectories": 3, "path": None}}
+    config["demos"]["cache_dir"] = str(job.parent / "cache")
     OmegaConf.save(config, job / "config.yaml")
-    demos = record_expert("pendulum", 3, seed=2)
-    demos.save(job / JOB_FILE)
+    record_expert("pendulum", 3, seed=seed).save(job / JOB_FILE)
     JobSummary(
         method="texb",
         env="pendulum",
         gym_id="irlbench/Pendulum-v1",
-        seed=2,
+        seed=seed,
         experiment="paper",
         config_hash="fedcba9876543210",
-        overrides=["method=texb", "seed=2"],
-        git_revision="unknown",
+        overrides=["method=texb", f"seed={seed}"],
+        git_revision=git_revision,
         protocol_version=3,
         requested_total_timesteps=4096,
         total_timesteps=4096,
     ).save(job)
+    return job
+
+
+def test_an_archive_keeps_what_reports_read_each_once(trained_policy, tmp_path, capsys):
+    job = sweep_job(tmp_path / "sweep" / "method=texb,seed=2")
+    (job / ".hydra").mkdir()
+    demos = record_expert("pendulum", 3, seed=2)
     for name in ("metrics.csv", "reward.pt", "reward_model.pt", "vecnormalize.pkl"):
         (job / name).write_text(name)
     observations = np.arange(50 * 3 * 2, dtype=np.float32).reshape(50, 3, 2)  # 50 episodes of 3 steps
@@ -98,6 +116,7 @@ def test_an_archive_keeps_what_reports_read_each_once(trained_policy, tmp_path, 
         "vecnormalize.pkl",
     ]
     assert not optimizer_state(archived / "policy.zip")["state"] and (job / JOB_FILE).is_file()  # the sweep: as it was
+    assert [p.name for p in (tmp_path / STORE).iterdir()] == [f"{demos.checksum()}.npz"]  # beside the archive
     assert job_demonstrations(archived).checksum() == demos.checksum()
     with np.load(archived / "eval_rollouts.npz") as rollouts:  # the states the report reads, and no more
         assert rollouts.files == ["observations"]
@@ -109,6 +128,7 @@ def test_an_archive_keeps_what_reports_read_each_once(trained_policy, tmp_path, 
     again = tmp_path / "again" / job.name
     assert sorted(p.name for p in again.iterdir()) == sorted(p.name for p in archived.iterdir())
     assert job_demonstrations(again).checksum() == demos.checksum()
+    assert len(list((tmp_path / STORE).iterdir())) == 1  # each content once
 
     archive_main([str(tmp_path / "sweep"), str(tmp_path / "archive"), "--policies", "oracle", "gail"])
     kept = {p.name for p in archived.iterdir()}
@@ -171,3 +191,54 @@ def test_a_transfer_job_keeps_neither_its_sources_reward_its_rollouts_nor_its_po
     archive_main([str(tmp_path / "sweep"), str(tmp_path / "archive")])
     kept = sorted(p.name for p in (tmp_path / "archive" / job.name).iterdir())
     assert kept == ["config.yaml", "metrics.csv", "summary.json"]
+
+
+def archive_exit(argv: list[str], capsys) -> tuple[int, str]:
+    with pytest.raises(SystemExit) as exit_:
+        archive_main(argv)
+    return exit_.value.code, capsys.readouterr().err.strip()
+
+
+def test_a_resumed_sweep_archives_into_the_store_that_holds_its_demonstrations(tmp_path, capsys):
+    archives = tmp_path / "archives"
+    archive_main([str(sweep_job(tmp_path / "sweep" / "a", seed=4).parent), str(archives / "sweep")])
+    resumed = tmp_path / "multirun" / "sweep"  # cp -r archives/sweep multirun/sweep, and a new job
+    resumed.parent.mkdir()
+    (archives / "sweep").rename(resumed)  # moved: its store is no longer above it
+    sweep_job(resumed / "b", seed=5)
+    archive_main([str(resumed), str(archives / "sweep")])
+    assert job_demonstrations(archives / "sweep" / "a").checksum() == record_expert("pendulum", 3, seed=4).checksum()
+    assert len(list((archives / STORE).iterdir())) == 2
+    archive_main([str(archives / "sweep"), str(tmp_path / "published" / "sweep")])  # another store: copied into it
+    assert sorted(p.name for p in (tmp_path / "published" / STORE).iterdir()) == sorted(
+        p.name for p in (archives / STORE).iterdir()
+    )
+    code, err = archive_exit([str(resumed), str(tmp_path / "elsewhere" / "sweep")], capsys)  # its store: not there
+    assert code == 2 and "\n" not in err and "1 jobs point to demonstrations stored nowhere above them" in err
+    assert str(resumed / "a") in err and not (tmp_path / "elsewhere").exists()
+
+
+def test_an_archive_without_its_store_is_recorded_again_and_says_where_not_bit_for_bit(tmp_path, capsys):
+    archive = tmp_path / "old_archives" / "sweep"
+    recovered, rerecorded = sweep_job(archive / "recovered", seed=6), sweep_job(archive / "rerecorded", seed=7)
+    original = "0f" * 32  # what another platform recorded for seed 7
+    for job, checksum in ((recovered, record_expert("pendulum", 3, seed=6).checksum()), (rerecorded, original)):
+        (job / JOB_FILE).unlink()  # an archive from before the store: the checksum alone
+        (job / CHECKSUM_FILE).write_text(checksum + "\n")
+        (job / "reward.pt").write_text("a reward")
+    archive_main(["--in-place", str(archive), "--record-missing"])
+    assert f"{rerecorded}: re-recorded" in capsys.readouterr().out
+    assert not (recovered / RERECORDED_FILE).exists()
+    again = record_expert("pendulum", 3, seed=7).checksum()
+    note = Rerecording.load(rerecorded)
+    assert (note.original, note.stored) == (original, again) and "numpy" in note.platform
+    assert (rerecorded / CHECKSUM_FILE).read_text() == again + "\n"
+    assert len(list((tmp_path / "old_archives" / STORE).iterdir())) == 2
+    records = [
+        SimpleNamespace(expert_states=job_demonstrations(job).states, rerecorded=Rerecording.load(job))
+        for job in (recovered, rerecorded)
+    ]
+    records.append(SimpleNamespace(expert_states=None, rerecorded=note))  # a job whose demonstrations it never reads
+    (line,) = rerecorded_demonstrations(records)
+    assert line.startswith("Demonstrations re-recorded: 1 of the 2 jobs whose demonstrations this report reads")
+    assert note.platform in line and note.code_revision[:7] in line

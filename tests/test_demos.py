@@ -1,7 +1,9 @@
-"""Demonstrations: recording, the .npz round trip, clear errors on bad files, and a job's demonstrations kept
-as a checksum where the scripted expert records them again."""
+"""Demonstrations: recording, the .npz round trip, clear errors on bad files, the cache keyed by all that records
+them, and an archived job's demonstrations read from the store its checksum points into, never recorded again."""
 
 import dataclasses
+import importlib.util
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -9,15 +11,16 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-import irlbench  # noqa: F401  (registers the envs)
+import irlbench.demos  # registers the envs
 from irlbench.demos import (
     CHECKSUM_FILE,
-    JOB_FILE,
+    STORE,
     Demonstrations,
     job_demonstrations,
     load_or_record,
     record_expert,
-    store_checksum,
+    recording_version,
+    store_demonstrations,
 )
 from irlbench.errors import DemonstrationsError
 
@@ -99,51 +102,84 @@ def test_the_checksum_is_of_the_content_not_the_file(demos, tmp_path):
     assert dataclasses.replace(demos, observations=nudged).checksum() != demos.checksum()
 
 
-def scripted_job(folder: Path, n_trajectories: int = 2, seed: int = 7, path: str | None = None) -> Path:
-    """A job folder as the trainer leaves it, as far as its demonstrations go."""
-    folder.mkdir(parents=True)
-    config = {"env": {"name": "pendulum"}, "seed": seed, "demos": {"n_trajectories": n_trajectories, "path": path}}
-    config["demos"]["cache_dir"] = str(folder.parent / "job_cache")
-    OmegaConf.save(config, folder / "config.yaml")
-    record_expert("pendulum", n_trajectories, seed).save(folder / JOB_FILE)
-    return folder
+def test_the_cache_keys_on_env_options(tmp_path):
+    nominal = load_or_record("pendulum", 2, seed=5, cache_dir=tmp_path)
+    heavier = load_or_record("pendulum", 2, seed=5, cache_dir=tmp_path, env_kwargs={"m": 1.3})
+    assert len(list(tmp_path.glob("*.npz"))) == 2
+    assert not np.array_equal(heavier.observations, nominal.observations)  # recorded in the heavier pendulum
+    again = load_or_record("pendulum", 2, seed=5, cache_dir=tmp_path, env_kwargs={"m": 1.3})
+    np.testing.assert_array_equal(again.observations, heavier.observations)
+    assert len(list(tmp_path.glob("*.npz"))) == 2
 
 
-def test_a_job_keeps_the_checksum_of_scripted_demos_and_records_them_again(tmp_path):
-    job = scripted_job(tmp_path / "job")
-    stored = Demonstrations.load(job / JOB_FILE)
-    assert store_checksum(job, cache_dir=tmp_path / "cache")
-    assert not (job / JOB_FILE).exists() and (job / CHECKSUM_FILE).read_text() == stored.checksum() + "\n"
-    again = job_demonstrations(job)  # the job's own demos.cache_dir: recorded again there
+def test_the_cache_keys_on_the_recording_code(tmp_path, monkeypatch):
+    load_or_record("pendulum", 2, seed=5, cache_dir=tmp_path)
+    monkeypatch.setattr(irlbench.demos, "recording_version", lambda env_name: "an edited expert")
+    load_or_record("pendulum", 2, seed=5, cache_dir=tmp_path)
+    assert len(list(tmp_path.glob("*.npz"))) == 2
+
+
+def test_the_recording_version_follows_the_source_of_the_envs_package(tmp_path, monkeypatch):
+    package = tmp_path / "my_envs"
+    package.mkdir()
+    (package / "__init__.py").write_text("class MyInfo:\n    pass\n")
+    (package / "expert.py").write_text("GAIN = 1.0\n")
+    spec = importlib.util.spec_from_file_location("my_envs", package / "__init__.py")
+    module = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "my_envs", module)
+    spec.loader.exec_module(module)
+    monkeypatch.setitem(irlbench.demos.ENVS, "mine", module.MyInfo())
+    before = recording_version("mine")
+    assert recording_version("mine") == before
+    (package / "expert.py").write_text("GAIN = 1.5\n")  # the expert changed, not the module defining the env
+    assert recording_version("mine") != before
+    assert recording_version("pendulum") != before
+
+
+def archived_job(archive: Path, demos: Demonstrations, seed: int = 7) -> Path:
+    """A job of an archive folder as python -m irlbench.archive leaves it, as far as its demonstrations go."""
+    job = archive / "sweep" / f"seed={seed}"
+    job.mkdir(parents=True)
+    config = {"env": {"name": "pendulum"}, "seed": seed, "demos": {"n_trajectories": demos.n_trajectories}}
+    OmegaConf.save(config, job / "config.yaml")
+    (job / CHECKSUM_FILE).write_text(store_demonstrations(demos, archive / STORE) + "\n")
+    return job
+
+
+def test_an_archived_job_reads_the_store_of_its_archive_and_records_nothing(demos, tmp_path, monkeypatch):
+    job = archived_job(tmp_path / "my_archives", demos)
+    (stored,) = (tmp_path / "my_archives" / STORE).iterdir()
+    assert stored.name == f"{demos.checksum()}.npz"
+    assert stored.stat().st_size < 0.9 * demos.save(tmp_path / "plain.npz").stat().st_size  # compressed
+    written = stored.stat().st_mtime_ns
+    assert store_demonstrations(demos, tmp_path / "my_archives" / STORE) == demos.checksum()
+    assert stored.stat().st_mtime_ns == written and len(list(stored.parent.iterdir())) == 1  # once per content
+
+    def no_recording(*args, **kwargs):
+        raise AssertionError("recorded")
+
+    monkeypatch.setattr(irlbench.demos, "record_expert", no_recording)
+    monkeypatch.setattr(irlbench.demos, "load_or_record", no_recording)
+    read = job_demonstrations(job)
     for field in ("observations", "actions", "returns", "successes"):
-        np.testing.assert_array_equal(getattr(again, field), getattr(stored, field))
-    assert (tmp_path / "job_cache" / "pendulum_n2_seed7.npz").is_file()
+        np.testing.assert_array_equal(getattr(read, field), getattr(demos, field))
 
 
-def test_a_stale_cache_is_recorded_again_and_a_wrong_checksum_is_one_line(tmp_path):
-    job = scripted_job(tmp_path / "job", seed=3)
-    assert store_checksum(job, cache_dir=tmp_path / "cache")
-    record_expert("pendulum", 2, seed=4).save(tmp_path / "job_cache" / "pendulum_n2_seed3.npz")  # another irlbench's
-    assert job_demonstrations(job).checksum() == (job / CHECKSUM_FILE).read_text().strip()
-    (job / CHECKSUM_FILE).write_text("ab" * 32 + "\n")
-    with pytest.raises(DemonstrationsError, match=r"seed 3 record with checksum \w{12}, .* says abababababab") as err:
+def test_a_store_file_of_other_content_and_a_missing_one_are_one_line(demos, tmp_path):
+    job = archived_job(tmp_path / "archive", demos)
+    stored = tmp_path / "archive" / STORE / f"{demos.checksum()}.npz"
+    dataclasses.replace(demos, returns=demos.returns + 0.5).save(stored, compressed=True)
+    with pytest.raises(DemonstrationsError, match=f"{stored} hold content .* not their name"):
         job_demonstrations(job)
-    assert "\n" not in str(err.value)
-
-
-def test_demos_the_expert_does_not_record_are_kept(tmp_path):
-    edited = scripted_job(tmp_path / "edited", seed=5)
-    demos = Demonstrations.load(edited / JOB_FILE)
-    dataclasses.replace(demos, returns=demos.returns + 0.5).save(edited / JOB_FILE)
-    from_file = scripted_job(tmp_path / "from_file", seed=5, path="/data/my_demos.npz")
-    for job in (edited, from_file):
-        assert not store_checksum(job, cache_dir=tmp_path / "cache")
-        assert (job / JOB_FILE).is_file() and not (job / CHECKSUM_FILE).exists()
-        assert job_demonstrations(job).checksum() == Demonstrations.load(job / JOB_FILE).checksum()
+    stored.unlink()
+    with pytest.raises(
+        DemonstrationsError, match=f"no folder above it holds its demonstrations demos/{demos.checksum()}"
+    ):
+        job_demonstrations(job)
 
 
 def test_a_job_with_neither_file_is_named(tmp_path):
-    job = scripted_job(tmp_path / "job")
-    (job / JOB_FILE).unlink()
+    job = tmp_path / "job"
+    job.mkdir()
     with pytest.raises(DemonstrationsError, match=f"job {job} holds neither demos.npz nor demos.sha256"):
         job_demonstrations(job)

@@ -299,7 +299,7 @@ def summary_lines(tables: Tables) -> list[str]:
     for job in problems.itertuples():
         error = " ".join(str(job.error).split())  # one bullet per job, even for a multi-line traceback
         lines.append(f"{job.status.capitalize()}: {job.method} on {job.env}, seed {job.seed}: {error}")
-    return lines + _data_warnings(jobs)
+    return lines + _data_warnings(jobs) + provenance.rerecorded_demonstrations(tables.records)
 
 
 # -- markdown --------------------------------------------------------------------------------------

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import torch
 
-from irlbench.demos import job_demonstrations
+from irlbench.demos import Rerecording, job_demonstrations
 from irlbench.report.collect import jobs_table, source_variant, transfer_label, variant_label
 from irlbench.report.paths import readable
 from irlbench.robustness import FILENAME as ROBUSTNESS
@@ -51,6 +51,7 @@ class JobRecord:
     metrics: pd.DataFrame  # metrics.csv: one row per evaluation
     reward: torch.jit.ScriptModule | None  # reward.pt, in float64 (recovery.py says why): [B, obs_dim] -> [B]
     expert_states: np.ndarray | None  # the job's demonstrations, [N * (T+1), obs_dim]
+    rerecorded: Rerecording | None  # where the demonstrations read are a re-recording of the lost originals
     agent_states: np.ndarray | None  # eval_rollouts.npz, its first AGENT_STATE_EPISODES episodes' states
     policy: Path | None  # policy.zip, for replays (pictures)
     vecnormalize: Path | None  # vecnormalize.pkl, beside the policy when it was trained with one
@@ -81,7 +82,7 @@ def _states(array: np.ndarray) -> np.ndarray:
 
 
 def _expert_states(job_dir: Path) -> np.ndarray:
-    """The job's demonstrations (stored in its folder, or recorded again and checked against its checksum)."""
+    """The job's demonstrations: its demos.npz, or the file of the archive's store its demos.sha256 names."""
     return job_demonstrations(job_dir).states
 
 
@@ -113,6 +114,7 @@ def load_record(job_dir: Path) -> JobRecord:
         metrics=_metrics(job_dir),
         reward=torch.jit.load(str(reward_path)).double() if has_reward else None,
         expert_states=_expert_states(job_dir) if has_reward else None,
+        rerecorded=Rerecording.load(job_dir) if has_reward else None,
         agent_states=_agent_states(job_dir) if has_reward else None,
         policy=_optional(job_dir / POLICY),
         vecnormalize=_optional(job_dir / VECNORMALIZE),
