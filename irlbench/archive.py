@@ -14,7 +14,9 @@ Per job, only what a report or a documented command reads, each once:
 - the demonstrations, each content once: in the store ``demos/`` beside the archive (``DEST_DIR/../demos``, so
   ``reports/data/demos`` for ``reports/data/<sweep>``) as ``<checksum>.npz``, the job keeping ``demos.sha256``
   (``irlbench.demos`` describes the store and how a job finds it); a job already archived points to a stored file
-  that is copied into this store; nothing is recorded again.
+  that is copied into this store; nothing is recorded again;
+- ``git.diff``, the uncommitted changes of a job that ran from a dirty tree: such jobs (``git_revision`` ending in
+  ``+dirty``) are refused, before anything is copied, unless ``--allow-dirty``, and then only where each holds one.
 
 ``--in-place --record-missing`` recovers an archive whose jobs point to demonstrations stored nowhere (archives
 before the store): it records the scripted expert with this checkout, each (env, n_trajectories, seed) once, and
@@ -58,6 +60,7 @@ from irlbench.run import fail
 from irlbench.summary import JobSummary, find_job_dirs
 
 POLICY = "policy.zip"
+GIT_DIFF = "git.diff"  # beside summary.json: the tracked files' uncommitted changes of a dirty-tree run
 REWARD = "reward.pt"
 KEPT = (
     "summary.json",
@@ -67,6 +70,7 @@ KEPT = (
     EVAL_ROLLOUTS,
     CHECKSUM_FILE,  # so that an archive, or a sweep resumed from one, archives again without loss
     RERECORDED_FILE,
+    GIT_DIFF,
     "vecnormalize.pkl",
     "robustness.csv",  # python -m irlbench.robustness, read by the report
 )
@@ -135,6 +139,22 @@ def unstored_demonstrations(jobs: list[Path], store: Path) -> list[Path]:
         if not (store / f"{checksum}.npz").is_file() and stored_file(job, checksum) is None:
             unstored.append(job)
     return unstored
+
+
+def check_clean(jobs: list[Path], allow_dirty: bool) -> None:
+    """A one-line InputError where jobs ran from a dirty tree, unless ``allow_dirty`` and each holds its diff."""
+    dirty = [job for job in jobs if JobSummary.load(job).git_revision.endswith("+dirty")]
+    if dirty and not allow_dirty:
+        raise InputError(
+            f"{len(dirty)} of {len(jobs)} jobs ran from a dirty tree (git_revision ...+dirty), e.g. {dirty[0]}: "
+            f"archive runs of a committed revision, or pass --allow-dirty where each job holds its {GIT_DIFF}"
+        )
+    undocumented = [job for job in dirty if not (job / GIT_DIFF).is_file()]
+    if undocumented:
+        raise InputError(
+            f"--allow-dirty: {len(undocumented)} jobs ran from a dirty tree and hold no {GIT_DIFF}, e.g. "
+            f"{undocumented[0]}: what their tree held is unknown"
+        )
 
 
 def agent_states_only(rollouts_npz: Path, n_episodes: int) -> None:
@@ -209,6 +229,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     policies.add_argument("--no-policies", action="store_true", help="keep no policy (no command replays them)")
     parser.add_argument(
+        "--allow-dirty", action="store_true", help=f"archive jobs of a dirty tree too, where each holds its {GIT_DIFF}"
+    )
+    parser.add_argument(
         "--record-missing",
         action="store_true",
         help="with --in-place: record and store the demonstrations that jobs point to but no store holds",
@@ -232,6 +255,7 @@ def main(argv: list[str] | None = None) -> None:
             for job in jobs:
                 slim_job(job, store)
         else:
+            check_clean(jobs, args.allow_dirty)
             unstored = unstored_demonstrations(jobs, store)
             if unstored:
                 raise DemonstrationsError(

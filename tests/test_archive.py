@@ -1,6 +1,6 @@
 """Archiving a sweep: each job keeps what the reports read, its policy as the policy that acts (no optimizer
 state, no critic: the same actions from PPO.load) and its demonstrations as the checksum of their file in the
-store beside the archive."""
+store beside the archive; jobs of a dirty tree only with their diff."""
 
 import io
 import zipfile
@@ -197,6 +197,23 @@ def archive_exit(argv: list[str], capsys) -> tuple[int, str]:
     with pytest.raises(SystemExit) as exit_:
         archive_main(argv)
     return exit_.value.code, capsys.readouterr().err.strip()
+
+
+def test_jobs_of_a_dirty_tree_are_refused_before_anything_is_copied_unless_allowed_with_their_diff(tmp_path, capsys):
+    sweep = tmp_path / "sweep"
+    sweep_job(sweep / "clean", seed=1, git_revision="a" * 40)
+    dirty = sweep_job(sweep / "dirty", seed=2, git_revision="b" * 40 + "+dirty")
+    dest = tmp_path / "archives" / "sweep"
+    code, err = archive_exit([str(sweep), str(dest)], capsys)
+    assert code == 2 and "\n" not in err and "1 of 2 jobs ran from a dirty tree" in err and str(dirty) in err
+    assert not (tmp_path / "archives").exists()
+    code, err = archive_exit([str(sweep), str(dest), "--allow-dirty"], capsys)
+    assert code == 2 and "\n" not in err and f"hold no git.diff, e.g. {dirty}" in err
+    assert not (tmp_path / "archives").exists()
+    (dirty / "git.diff").write_text("diff --git a/irlbench/trainer.py b/irlbench/trainer.py\n")
+    archive_main([str(sweep), str(dest), "--allow-dirty"])
+    assert (dest / "dirty" / "git.diff").read_text() == (dirty / "git.diff").read_text()
+    assert not (dest / "clean" / "git.diff").exists()
 
 
 def test_a_resumed_sweep_archives_into_the_store_that_holds_its_demonstrations(tmp_path, capsys):
