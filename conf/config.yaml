@@ -16,9 +16,13 @@ device: cpu             # PPO with small MLPs runs fastest on CPU
 progress_bar: true
 resume: true            # skip jobs whose summary.json says ok for the same config
 sweep_name: ${env.name}-${experiment.name}
+overwrite: false        # true: replace a finished job of another config in the output folder (else refused)
+dirty_tree: record      # uncommitted changes: record (each job stores git.diff) | refuse (exit 2; reports/data sweeps)
 
 hydra:
   callbacks:
+    clean_tree:  # dirty_tree=refuse: a checkout with uncommitted changes is refused before the first job
+      _target_: irlbench.origin.RefuseDirtyTree
     report:  # a sweep ends with its report in <sweep dir>/report/ (python -m irlbench.report)
       _target_: irlbench.report.hydra_callback.BuildReport
   run:

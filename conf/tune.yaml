@@ -19,6 +19,8 @@ device: cpu
 progress_bar: false
 resume: true            # a trial job whose summary.json says ok for the same config is not rerun (retries)
 sweep_name: tune-${tune.study_name}
+overwrite: false        # true: replace a finished job of another config in the output folder (else refused)
+dirty_tree: record      # uncommitted changes: record (each job stores git.diff) | refuse (exit 2; reports/data sweeps)
 
 tune:
   n_trials: 16          # trials that run to an end (a score, or a diverged/failed job), for every method alike

@@ -22,7 +22,16 @@ from irlbench.errors import ConfigError
 # Settings that cannot change a job's result. The one list behind the job's config hash (resume),
 # Hydra's sweep folder names (conf/config.yaml reads it through the resolver below) and the
 # report's variant labels.
-RESULT_NEUTRAL_KEYS = ("progress_bar", "resume", "logger", "torch_threads", "sweep_name", "demos.cache_dir")
+RESULT_NEUTRAL_KEYS = (
+    "progress_bar",
+    "resume",
+    "logger",
+    "torch_threads",
+    "sweep_name",
+    "demos.cache_dir",
+    "overwrite",
+    "dirty_tree",
+)
 if not OmegaConf.has_resolver("irlbench_result_neutral_keys"):
     OmegaConf.register_new_resolver("irlbench_result_neutral_keys", lambda: list(RESULT_NEUTRAL_KEYS))
 
@@ -238,10 +247,13 @@ class RunConfig:
     progress_bar: bool = MISSING
     resume: bool = MISSING  # skip a job whose summary.json says ok for this same config
     sweep_name: str = MISSING  # a sweep's folder: multirun/<sweep_name>
+    overwrite: bool = MISSING  # replace a finished job of another config in the output folder (else refused)
+    dirty_tree: str = MISSING  # uncommitted changes: "record" (the job stores git.diff) or "refuse" (exit 2)
 
     def __post_init__(self):
         require(self.seed >= 0, "seed", ">= 0", self.seed)
         require(self.torch_threads >= 1, "torch_threads", ">= 1", self.torch_threads)
+        require(self.dirty_tree in ("record", "refuse"), "dirty_tree", "record or refuse", self.dirty_tree)
         rollout = self.ppo.rollout_size
         require(
             self.experiment.total_timesteps >= rollout,

@@ -2,7 +2,10 @@
 
 Composes ``conf/config.yaml``, validates it into typed schemas (one-line error before any
 training), and runs one job in Hydra's output folder. In a sweep a failed job is recorded in its
-``summary.json`` and the sweep goes on; a finished job (status ok, same config) is skipped.
+``summary.json`` and the sweep goes on; a finished job (status ok, same config) is skipped, and a finished job of
+another config is never replaced unless ``overwrite=true``. With ``dirty_tree=refuse`` a checkout with uncommitted
+changes is refused before any job (``irlbench.origin.RefuseDirtyTree`` in a sweep). Ctrl-C or SIGTERM records the
+job as interrupted and exits 130.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ from omegaconf import DictConfig
 
 from irlbench.config import to_run_config
 from irlbench.errors import ConfigError, InputError
-from irlbench.trainer import Job, finished_summary
+from irlbench.origin import check_clean_tree
+from irlbench.trainer import Job, JobInterrupted, finished_summary
 
 log = logging.getLogger("irlbench")
 
@@ -47,10 +51,14 @@ def main(cfg: DictConfig) -> float | None:
         run.progress_bar = False  # parallel jobs' bars would interleave; each job logs its result
     out_dir = Path(hydra_cfg.runtime.output_dir)
     try:
-        done = finished_summary(out_dir, run) if run.resume else None
-    except InputError as exc:  # a summary.json this irlbench cannot read: never overwritten silently
+        check_clean_tree(run.dirty_tree)
+        done = finished_summary(out_dir, run)  # refuses another config's result, or an unreadable summary.json
+    except InputError as exc:
+        if multirun:  # this job only: the others go on, and nothing is written here
+            log.error("irlbench: %s", exc)
+            return None
         fail(exc)
-    if done is not None:
+    if done is not None and run.resume:
         log.info("already finished in %s (status ok, same config): skipped", out_dir)
         return done.final_return
     job = Job(run, out_dir, overrides=list(hydra_cfg.overrides.task))
@@ -64,6 +72,10 @@ def main(cfg: DictConfig) -> float | None:
         if multirun:
             return None
         raise
+    except (KeyboardInterrupt, JobInterrupted) as exc:  # already recorded in summary.json as interrupted
+        reason = exc if isinstance(exc, JobInterrupted) else "KeyboardInterrupt"
+        print(f"irlbench: interrupted ({reason}): recorded in {out_dir / 'summary.json'}", file=sys.stderr)
+        sys.exit(130)
     return summary.final_return if summary.final is not None else None
 
 

@@ -6,7 +6,12 @@ Format versions (``summary_version``):
   except that the oldest files (evaluation protocol 1) also lack ``protocol_version`` and
   ``requested_total_timesteps`` and ``method_details``; they load with protocol 1, the rounded budget
   and no details. Their reward-transfer jobs name their method ``frozen``, which loads as ``transfer``.
-- 2: this record, with ``summary_version: 2``.
+- 2: the same keys as version 3 but ``packages`` and ``platform``; they load with both empty (``{}``:
+  not recorded).
+- 3: this record, with ``summary_version: 3``: version 2 plus what made the job (``irlbench.origin``):
+  ``packages`` (python's and the result packages' versions, from their metadata) and ``platform`` (CPU model,
+  OS, the loaded BLAS libraries with their version and kernel (threadpoolctl), ``OPENBLAS_CORETYPE``). The
+  status ``interrupted`` (Ctrl-C or SIGTERM; ``error`` says which) is new in this version.
 
 A file of any other version, or one that is not a summary, is a one-line ``SummaryError`` naming the
 path and what was found. Nothing else in irlbench parses ``summary.json``.
@@ -23,9 +28,11 @@ from typing import Any
 
 from irlbench.errors import InputError
 
-SUMMARY_VERSION = 2
-READABLE_VERSIONS = (1, 2)
-STATUSES = ("ok", "diverged", "failed")
+SUMMARY_VERSION = 3
+READABLE_VERSIONS = (1, 2, 3)
+# ok and diverged are results (a rerun gives them again); failed and interrupted are not.
+STATUSES = ("ok", "diverged", "failed", "interrupted")
+RESULT_STATUSES = ("ok", "diverged")
 FILENAME = "summary.json"
 
 
@@ -69,12 +76,19 @@ class JobSummary:
     final: dict[str, float] | None = None
     method_details: dict[str, Any] = field(default_factory=dict)  # the method's ``summary_fields()``
     timings: dict[str, float] = field(default_factory=dict)  # seconds per part of the job (trainer.Timings)
+    packages: dict[str, str] = field(default_factory=dict)  # name -> version (origin.package_versions); {}: before v3
+    platform: dict[str, Any] = field(default_factory=dict)  # origin.platform_info(); {}: before version 3
     wall_time_s: float = math.nan
     summary_version: int = SUMMARY_VERSION
 
     @property
     def ok(self) -> bool:
         return self.status == "ok"
+
+    @property
+    def finished(self) -> bool:
+        """Whether the job has a result (ok or diverged), which a job of another config must not replace."""
+        return self.status in RESULT_STATUSES
 
     @property
     def final_return(self) -> float:
@@ -111,7 +125,7 @@ class JobSummary:
             data["summary_version"] = 1
         names = {f.name for f in dataclasses.fields(cls)}
         required = {f.name for f in dataclasses.fields(cls) if f.default is dataclasses.MISSING}
-        required -= {"method_details", "timings"}
+        required -= {"method_details", "timings", "packages", "platform"}
         missing = sorted(required - data.keys())
         if missing:
             raise SummaryError(f"{where}: summary_version {version} file lacks {', '.join(missing)}")
@@ -126,7 +140,8 @@ class JobSummary:
                 data["reference"] = ReferenceLevels(**reference)
             except TypeError as exc:
                 raise SummaryError(f"{where}: reference levels: {exc}") from None
-        data["method_details"] = data.get("method_details") or {}
+        for name in ("method_details", "packages", "platform"):
+            data[name] = data.get(name) or {}
         return cls(**data)
 
     @classmethod

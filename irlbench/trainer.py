@@ -8,13 +8,15 @@ budget, rounded up to whole rollouts for every method alike; at each rollout end
 update, the method's ``on_rollout_end`` runs, then an evaluation if ``eval_every`` steps passed.
 
 Artifacts of a job (in its output folder), all written to ``partial/`` first and moved into
-place at the end, ``summary.json`` last, so a finished result is never replaced by a partial one:
+place at the end, ``summary.json`` last, so a finished result is never replaced by a partial one; an
+interrupted job (Ctrl-C, SIGTERM) keeps only its ``config.yaml`` (and ``git.diff``) beside its summary:
 
 - ``config.yaml``: the resolved config;
 - ``metrics.csv``: one row per evaluation; periodic rows average ``experiment.n_eval_episodes``
   episodes, the last row (the saved policy) ``experiment.n_final_eval_episodes`` (evaluation protocol 3);
-- ``summary.json``: status ok/diverged/failed, final metrics, reference levels, git revision, the
-  method's ``summary_fields()`` (``method_details``), seconds per part of the job (``timings``);
+- ``summary.json``: status ok/diverged/failed/interrupted, final metrics, reference levels, git revision, package
+  versions and platform, the method's ``summary_fields()`` (``method_details``), seconds per part (``timings``);
+- ``git.diff``: ``git diff HEAD`` of the irlbench checkout, only where it had uncommitted changes (``+dirty``);
 - ``policy.zip``: the SB3 PPO policy;              - ``vecnormalize.pkl``: its observation
   normalization statistics (only with ``ppo.normalize_*``; ``VecNormalize.load``);
 - ``reward_model.pt``: the reward's state_dict;   - ``demos.npz``: the demonstrations used;
@@ -29,7 +31,8 @@ import json
 import logging
 import math
 import shutil
-import subprocess
+import signal
+import threading
 import time
 import traceback
 from collections import defaultdict
@@ -42,6 +45,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
@@ -63,6 +67,7 @@ from irlbench.evaluation import (
     sb3_policy,
 )
 from irlbench.metrics_log import MetricsLog
+from irlbench.origin import GIT_DIFF, git_diff, git_revision, package_versions, platform_info
 from irlbench.registry import METHODS
 from irlbench.rewards import export_torchscript
 from irlbench.rollouts import RolloutRecorder
@@ -80,6 +85,9 @@ ARTIFACTS = (
     "eval_rollouts.npz",
 )
 OPTIONAL_ARTIFACTS = ("vecnormalize.pkl",)  # written only where the PPO settings normalize
+JOB_FILES = (*ARTIFACTS, *OPTIONAL_ARTIFACTS, GIT_DIFF)  # git.diff: only where the checkout was dirty
+# What the job was, moved into place however it ended (the others are results, half written by an interruption).
+RECORD_FILES = ("config.yaml", GIT_DIFF)
 
 
 def _without(data: dict, dotted_key: str) -> None:
@@ -102,29 +110,46 @@ def rounded_budget(total_timesteps: int, rollout_size: int) -> int:
     return math.ceil(total_timesteps / rollout_size) * rollout_size
 
 
-def git_revision() -> str:
-    root = Path(__file__).resolve().parents[1]
+def _flat(data: dict, prefix: str = "") -> dict[str, object]:
+    flat = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        flat.update(_flat(value, name + ".") if isinstance(value, dict) else {name: value})
+    return flat
+
+
+def _neutral(key: str) -> bool:
+    return any(key == neutral or key.startswith(neutral + ".") for neutral in RESULT_NEUTRAL_KEYS)
+
+
+def differing_keys(config_file: Path, run: RunConfig) -> list[str]:
+    """The dotted keys whose values differ between a job's ``config.yaml`` and ``run`` (result-neutral ones left
+    out); empty where the file is missing or unreadable."""
     try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True)
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return rev.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+        earlier = _flat(OmegaConf.to_container(OmegaConf.load(config_file), resolve=True))
+    except (OSError, ValueError, OmegaConfBaseException):
+        return []
+    this = _flat(OmegaConf.to_container(OmegaConf.structured(run), resolve=True))
+    return sorted(k for k in earlier.keys() | this.keys() if not _neutral(k) and earlier.get(k) != this.get(k))
 
 
 def finished_summary(out_dir: Path, run: RunConfig) -> JobSummary | None:
-    """The summary of an earlier ok run of this exact config in ``out_dir``, if any; a summary this
-    irlbench cannot read is a ``SummaryError`` (never overwritten silently)."""
+    """The summary of an earlier ok run of this exact config in ``out_dir``, if any. A finished job (ok or
+    diverged) of another config there is a one-line ``InputError`` unless ``run.overwrite``, and a summary this
+    irlbench cannot read a ``SummaryError``: neither is ever replaced silently."""
     if not (Path(out_dir) / "summary.json").is_file():
         return None
-    summary = JobSummary.load(out_dir)
-    return summary if summary.ok and summary.config_hash == config_hash(run) else None
+    summary, this = JobSummary.load(out_dir), config_hash(run)
+    if summary.config_hash != this:
+        if summary.finished and not run.overwrite:
+            differ = differing_keys(Path(out_dir) / "config.yaml", run)
+            raise InputError(
+                f"{out_dir} holds a finished job ({summary.status}) of config {summary.config_hash}, this one is "
+                f"{this}{' (they differ in ' + ', '.join(differ) + ')' if differ else ''}: choose another output "
+                "folder, or pass overwrite=true to replace it"
+            )
+        return None
+    return summary if summary.ok else None
 
 
 def _check_finite_policy(ppo: PPO) -> None:
@@ -143,6 +168,29 @@ class FiniteRewardCheck(VecEnvWrapper):
         if not np.all(np.isfinite(rewards)):
             raise DivergenceError("learned reward")
         return obs, rewards, dones, infos
+
+
+class JobInterrupted(BaseException):
+    """A termination signal (SIGTERM, as a launcher sends) turned into an exception, so that the job records it
+    as ``interrupted`` as it does Ctrl-C (a ``BaseException``, like ``KeyboardInterrupt``: no handler of
+    ordinary errors catches it)."""
+
+
+@contextmanager
+def sigterm_raises() -> Iterator[None]:
+    """Within the block, SIGTERM raises ``JobInterrupted`` (only the main thread can receive signals)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise JobInterrupted(f"{signal.Signals(signum).name} received")
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 class Timings:
@@ -221,6 +269,8 @@ class Job:
             config_hash=config_hash(run),
             overrides=self.overrides,
             git_revision=git_revision(),
+            packages=package_versions(),
+            platform=platform_info(),  # numpy's and torch's BLAS are loaded by now (imported above)
             protocol_version=PROTOCOL_VERSION,
             requested_total_timesteps=run.experiment.total_timesteps,
             total_timesteps=self.total_timesteps,
@@ -228,8 +278,16 @@ class Job:
 
     # -- the job ---------------------------------------------------------------------------------
     def execute(self) -> JobSummary:
-        """Run the job; ``summary.json`` is written in every case (ok, diverged, failed).
-        A failure is re-raised after it is recorded (the CLI decides how to show it)."""
+        """Run the job; ``summary.json`` is written in every case (ok, diverged, failed, interrupted).
+        A failure or an interruption is re-raised after it is recorded (the CLI decides how to show it)."""
+        try:
+            with sigterm_raises():
+                self._execute()
+        finally:
+            self._finish()
+        return self.summary
+
+    def _execute(self) -> None:
         try:
             self.setup()
             self.learn()
@@ -247,9 +305,11 @@ class Job:
             log.error("run failed:\n%s", traceback.format_exc())
             self.summary.error = f"{type(exc).__name__}: {exc}"
             raise
-        finally:
-            self._finish()
-        return self.summary
+        except (KeyboardInterrupt, JobInterrupted) as exc:
+            reason = str(exc) if isinstance(exc, JobInterrupted) else "KeyboardInterrupt (Ctrl-C or SIGINT)"
+            log.warning("run interrupted: %s", reason)
+            self.summary.status, self.summary.error = "interrupted", f"{reason} at {self._timesteps()} env steps"
+            raise
 
     # -- setup -------------------------------------------------------------------------------------
     def setup(self) -> None:
@@ -258,6 +318,8 @@ class Job:
             shutil.rmtree(self.staging)
         self.staging.mkdir(parents=True)
         (self.staging / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(run)))
+        if self.summary.git_revision.endswith("+dirty"):  # what the revision alone does not say
+            (self.staging / GIT_DIFF).write_text(git_diff())
         self.metrics = MetricsLog(
             self.staging / "metrics.csv",
             run.logger,
@@ -409,9 +471,14 @@ class Job:
             lengths=final.lengths,
         )
 
+    def _timesteps(self) -> int:
+        return 0 if self.ppo is None else int(self.ppo.num_timesteps)
+
     def _finish(self) -> None:
+        """Move the job's files into place, ``summary.json`` last. An interrupted job's results are half
+        written: only what the job was (``RECORD_FILES``) is kept of them, and no earlier run's result stays."""
         summary = self.summary
-        summary.timesteps_done = 0 if self.ppo is None else int(self.ppo.num_timesteps)
+        summary.timesteps_done = self._timesteps()
         summary.wall_time_s = time.perf_counter() - self.start
         summary.timings = dict(self.timings.seconds)
         if self.metrics is not None:
@@ -419,8 +486,9 @@ class Job:
         if self.evaluator is not None:
             self.evaluator.close()
         self.out_dir.mkdir(parents=True, exist_ok=True)
-        for name in (*ARTIFACTS, *OPTIONAL_ARTIFACTS):
-            if (self.staging / name).exists():
+        kept = RECORD_FILES if summary.status == "interrupted" else JOB_FILES
+        for name in JOB_FILES:
+            if name in kept and (self.staging / name).exists():
                 (self.staging / name).replace(self.out_dir / name)
             elif (self.out_dir / name).exists():
                 (self.out_dir / name).unlink()  # never leave an older run's file beside this summary

@@ -3,7 +3,7 @@
 # One job at a time (basic launcher), oracle and texb alternating seed by seed so that both see the
 # same machine load; prints the per-method median wall time and the ratio.
 set -euo pipefail
-python -m irlbench.run -m hydra/launcher=basic env=pendulum experiment="${EXPERIMENT:-quick}" \
+python -m irlbench.run -m dirty_tree=refuse hydra/launcher=basic env=pendulum experiment="${EXPERIMENT:-quick}" \
   sweep_name=overhead-"${EXPERIMENT:-quick}" seed="${SEEDS:-0,1,2}" method=oracle,texb "$@"
 bash multirun_scripts/archive_sweep.sh multirun/overhead-"${EXPERIMENT:-quick}" reports/data/overhead-"${EXPERIMENT:-quick}"
 python - "reports/data/overhead-${EXPERIMENT:-quick}" <<'PY'

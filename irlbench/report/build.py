@@ -48,6 +48,7 @@ from irlbench.report.collect import (
 )
 from irlbench.report.load import JobRecord, load_records
 from irlbench.report.paths import readable
+from irlbench.summary import STATUSES
 
 JOB_TABLE_COLUMNS = ["method", "env", "seed", "experiment", "status", "timesteps_done", "wall_time_s"]
 PROBLEM_COLUMNS = ["method", "env", "seed", "status", "diverged_at_timestep", "error", "path"]
@@ -76,6 +77,7 @@ class Tables:
     robustness_scores: pd.DataFrame  # per job, perturbation and level: scores (robustness.robustness_scores)
     robustness: pd.DataFrame  # per env, label, perturbation and level: IQM score with CI (robustness.robustness_table)
     env_variants: pd.DataFrame  # trained in a changed env vs nominal, same seeds (env_variants.variant_table)
+    provenance: pd.DataFrame  # per env, each combination of package versions and platform (provenance.provenance_table)
     target: str  # the method whose probability of improvement over the others is reported
 
     @property
@@ -118,6 +120,7 @@ def compute_tables(
         robustness_scores=robustness_scores,
         robustness=robustness.robustness_table(robustness_scores, reps),
         env_variants=env_variants.variant_table(ok, reps),
+        provenance=provenance.provenance_table([r.summary for r in records]),
         target=target,
     )
 
@@ -287,7 +290,8 @@ def summary_lines(tables: Tables) -> list[str]:
     """The text summary, produced from the tables (no hand-written claims)."""
     jobs, problems = tables.jobs, tables.problems
     counts = jobs["status"].value_counts()
-    lines = [f"{len(jobs)} jobs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "diverged", "failed")) + "."]
+    shown = [s for s in STATUSES if s != "interrupted" or counts.get(s, 0)]  # interrupted: only where some are
+    lines = [f"{len(jobs)} jobs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in shown) + "."]
     for env in sorted(tables.aggregate["env"].unique(), key=lambda e: (e == stats.ALL_ENVS, e)):
         lines += _env_summary(env, tables.aggregate) + _untrained_level(env, tables.aggregate, tables.curve_stats)
     lines += _improvement_summary(tables.probability_of_improvement)
@@ -299,7 +303,7 @@ def summary_lines(tables: Tables) -> list[str]:
     for job in problems.itertuples():
         error = " ".join(str(job.error).split())  # one bullet per job, even for a multi-line traceback
         lines.append(f"{job.status.capitalize()}: {job.method} on {job.env}, seed {job.seed}: {error}")
-    return lines + _data_warnings(jobs)
+    return lines + _data_warnings(jobs) + [provenance.provenance_line(tables.provenance)]
 
 
 # -- markdown --------------------------------------------------------------------------------------
@@ -542,6 +546,7 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     tables.robustness.to_csv(staging / "robustness.csv", index=False)
     tables.robustness_scores.to_csv(staging / "robustness_scores.csv", index=False)
     tables.env_variants.to_csv(staging / "env_variants.csv", index=False)
+    tables.provenance.to_csv(staging / "provenance.csv", index=False)
     figures = {"curves": {}, "transfer_curves": {}, "landscapes": {}, "robustness": {}, "reps": reps}
     finished = tables.ok_records
     figures["pictures"] = pictures.draw_pictures(finished, figure_dir)

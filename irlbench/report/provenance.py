@@ -1,9 +1,15 @@
-"""Whether the code that produced a job still produces it: the jobs' git revisions against this checkout."""
+"""What produced the jobs: whether their code still does (git revisions against this checkout), and the package
+versions and platforms they recorded (``provenance.csv``)."""
 
 from __future__ import annotations
 
 import subprocess
 from pathlib import Path
+
+import pandas as pd
+
+from irlbench.origin import RESULT_PACKAGES
+from irlbench.summary import JobSummary
 
 REPO = Path(__file__).resolve().parents[2]
 # Everything that can change a job's numbers: the loop, evaluation, methods, envs and their configs.
@@ -41,3 +47,54 @@ def stale_revisions(revisions: list[str]) -> list[str]:
         if diff.returncode == 1:  # 0: the same code; > 1: not a revision of this repository
             stale.append(revision)
     return stale
+
+
+NOT_RECORDED = "not recorded"  # summaries before version 3 kept no versions or platform
+PLATFORM_COLUMNS = ("cpu", "os", "blas", "openblas_coretype")
+PROVENANCE_COLUMNS = ("env", "python", *RESULT_PACKAGES, *PLATFORM_COLUMNS, "n_jobs")
+
+
+def _blas(libraries: list[dict]) -> str:
+    fields = ("internal_api", "version", "architecture")
+    return "; ".join(" ".join(str(lib.get(field)) for field in fields) for lib in libraries)
+
+
+def provenance_row(summary: JobSummary) -> dict[str, str]:
+    """A job's package versions and platform as strings (``NOT_RECORDED`` throughout for a summary before v3)."""
+    if not summary.packages:
+        return {"env": summary.env, **dict.fromkeys(PROVENANCE_COLUMNS[1:-1], NOT_RECORDED)}
+    platform = summary.platform
+    return {
+        "env": summary.env,
+        **{name: summary.packages.get(name, NOT_RECORDED) for name in ("python", *RESULT_PACKAGES)},
+        "cpu": platform.get("cpu", NOT_RECORDED),
+        "os": platform.get("os", NOT_RECORDED),
+        "blas": _blas(platform.get("blas", [])),
+        "openblas_coretype": platform.get("openblas_coretype") or "unset",
+    }
+
+
+def provenance_table(summaries: list[JobSummary]) -> pd.DataFrame:
+    """Per env, each distinct combination of package versions and platform with its number of jobs."""
+    rows = pd.DataFrame([provenance_row(s) for s in summaries], columns=list(PROVENANCE_COLUMNS[:-1]))
+    keys = list(PROVENANCE_COLUMNS[:-1])
+    return rows.groupby(keys, sort=True).size().rename("n_jobs").reset_index()[list(PROVENANCE_COLUMNS)]
+
+
+def provenance_line(table: pd.DataFrame) -> str:
+    """The report's one line on ``provenance.csv``."""
+    n_jobs = int(table["n_jobs"].sum())
+    unrecorded = int(table.loc[table["python"] == NOT_RECORDED, "n_jobs"].sum())
+    recorded = table[table["python"] != NOT_RECORDED]
+    if recorded.empty:
+        return (
+            f"Package versions and platform (`provenance.csv`): {NOT_RECORDED} for any of the {n_jobs} jobs "
+            "(their summary.json predates summary_version 3)."
+        )
+    line = (
+        f"Package versions and platform (`provenance.csv`): {len(recorded)} distinct combination"
+        f"{'' if len(recorded) == 1 else 's'} over {n_jobs - unrecorded} of {n_jobs} jobs"
+    )
+    if unrecorded:
+        line += f"; {unrecorded} jobs ran before summary.json recorded them ({NOT_RECORDED})"
+    return line + "."
