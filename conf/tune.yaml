@@ -28,8 +28,10 @@ tune:
   study_name: ${env.name}-${method.name}
   storage: sqlite:///tuning/${tune.study_name}.db  # any Optuna RDB URL; processes sharing it share the study
   output_dir: tuning/${tune.study_name}            # trial jobs: <output_dir>/trial<k>/seed<s>/
-  report_dir: reports/tuning/${tune.study_name}    # python -m irlbench.tune.export: the study summary
-  tuned_config_dir: null  # export writes <this>/method/tuned/<env>/<method>.yaml; null = the conf/ of irlbench.run
+  report_dir: reports/tuning/${tune.study_name}    # export with replace_committed: the study summary
+  tuned_config_dir: null  # export with replace_committed: <this>/method/tuned/<env>/<method>.yaml; null = conf/
+  export_dir: ${tune.output_dir}/export  # python -m irlbench.tune.export: conf/method/tuned/... and summary/ here
+  replace_committed: false  # true: export into tuned_config_dir and report_dir, replacing the committed files
   sampler_seed: 0       # TPE seed: from sampler_seed, worker and the trials already in the study
   worker: 0             # this process's index among those sharing the study (0, 1, ...): they sample apart
   n_startup_trials: 6   # TPE's random trials before it models the objective

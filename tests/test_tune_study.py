@@ -227,6 +227,33 @@ def test_the_export_is_a_method_option_that_composes(fake_study, tmp_path):
     assert (summary.parent / "trials.csv").is_file() and (summary.parent / "param_importances.png").is_file()
 
 
+@pytest.mark.slow
+def test_the_export_goes_to_a_new_folder_unless_told_to_replace_the_committed_files(fake_study, tmp_path):
+    tune = fake_study[1].tune
+    committed_conf, committed_report = tmp_path / "conf", tmp_path / "reports" / "tuning"
+    args = [
+        sys.executable,
+        "-m",
+        "irlbench.tune.export",
+        *TINY,
+        "tune.seeds=[100,101]",
+        f"tune.storage={tune.storage}",
+        f"tune.output_dir={tune.output_dir}",
+        f"tune.export_dir={tmp_path / 'export'}",
+        f"tune.tuned_config_dir={committed_conf}",  # stand-ins for conf/ and reports/tuning/<study>
+        f"tune.report_dir={committed_report}",
+    ]
+    tuned = Path("method") / "tuned" / "pendulum" / "twcirl.yaml"
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    subprocess.run(args, cwd=tmp_path, env=env, check=True, capture_output=True)
+    assert (tmp_path / "export" / "conf" / tuned).is_file() and (
+        tmp_path / "export" / "summary" / "summary.md"
+    ).is_file()
+    assert not committed_conf.exists() and not committed_report.exists()
+    subprocess.run([*args, "tune.replace_committed=true"], cwd=tmp_path, env=env, check=True, capture_output=True)
+    assert (committed_conf / tuned).is_file() and (committed_report / "summary.md").is_file()
+
+
 def free_local_port() -> int:
     """A TCP port on 127.0.0.1 that nothing listens on (bound, then released)."""
     with socket.socket() as probe:

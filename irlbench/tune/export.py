@@ -1,13 +1,15 @@
 """``python -m irlbench.tune.export [the study's overrides]``: the best trial as a Hydra option, and a summary.
 
-Takes the same overrides as ``python -m irlbench.tune`` (they name the study and its storage) and writes
+Takes the same overrides as ``python -m irlbench.tune`` (they name the study and its storage) and writes, into
+the new folder ``tune.export_dir`` (``tuning/<study>/export/``: ``conf/`` and ``summary/``), or with
+``tune.replace_committed=true`` into the committed places (replacing what is there):
 
 - ``conf/method/tuned/<env>/<method>.yaml``: ``defaults: [<method>_config, _self_]``, every field of the
   method config the study tuned from, the best trial's parameters in place (marked ``# tuned``), and a
   header naming the study, storage, budget, objective value, date and git revision. Selected with the
   one override ``method=tuned/<env>/<method>`` (a nested option of the ``method`` group; the relative
   default resolves in that group, so its schema is the method's);
-- the study summary in ``tune.report_dir`` (``irlbench.tune.summary``).
+- the study summary (``irlbench.tune.summary``), committed in ``tune.report_dir``.
 """
 
 from __future__ import annotations
@@ -23,8 +25,9 @@ import irlbench.registry  # stores the method, env, ppo, ... schemas in the Conf
 import irlbench.tune.schema  # noqa: F401  (stores tune_run_config)
 from irlbench.config import to_run_config
 from irlbench.errors import InputError
+from irlbench.origin import git_revision
 from irlbench.run import config_dir, fail
-from irlbench.trainer import git_revision
+from irlbench.tune.schema import TuneConfig
 from irlbench.tune.space import method_params
 from irlbench.tune.study import SETTINGS
 from irlbench.tune.summary import write_summary
@@ -75,6 +78,14 @@ def export(study: optuna.Study, storage: str, *, conf_root: Path, report_dir: Pa
     return path, write_summary(study, settings, storage=storage, out_dir=report_dir, tuned_path=path)
 
 
+def destinations(tune: TuneConfig) -> tuple[Path, Path]:
+    """Where the export goes: (the conf/ root of the tuned config, the summary's folder). A new folder by default;
+    the committed conf/ (or ``tune.tuned_config_dir``) and ``tune.report_dir`` only with ``tune.replace_committed``."""
+    if tune.replace_committed:
+        return Path(tune.tuned_config_dir or config_dir()), Path(tune.report_dir)
+    return Path(tune.export_dir) / "conf", Path(tune.export_dir) / "summary"
+
+
 def load_study(name: str, storage: str) -> optuna.Study:
     if storage.startswith("sqlite:///") and not Path(storage.removeprefix("sqlite:///")).expanduser().is_file():
         raise InputError(f"no study storage at {storage} (run python -m irlbench.tune first)")
@@ -89,15 +100,13 @@ def main(cfg: DictConfig) -> None:
     try:
         tune = to_run_config(cfg).tune
         study = load_study(tune.study_name, tune.storage)
-        tuned, summary = export(
-            study,
-            tune.storage,
-            conf_root=Path(tune.tuned_config_dir or config_dir()),
-            report_dir=Path(tune.report_dir),
-        )
+        conf_root, report_dir = destinations(tune)
+        tuned, summary = export(study, tune.storage, conf_root=conf_root, report_dir=report_dir)
     except InputError as exc:
         fail(exc)
     print(f"tuned config: {tuned}\nstudy summary: {summary}")
+    if not tune.replace_committed:
+        print("(a new folder: tune.replace_committed=true exports into conf/ and tune.report_dir instead)")
 
 
 if __name__ == "__main__":

@@ -29,6 +29,8 @@ class TuneConfig:
     output_dir: str = MISSING  # trial jobs: <output_dir>/trial<k>/seed<s>/
     report_dir: str = MISSING  # export: the study summary
     tuned_config_dir: str | None = MISSING  # export: writes <this>/method/tuned/...; None: the conf/ of irlbench.run
+    export_dir: str = MISSING  # export, by default: <this>/conf/method/tuned/... and <this>/summary/ (a new folder)
+    replace_committed: bool = MISSING  # export into tuned_config_dir and report_dir (the committed files) instead
     sampler_seed: int = MISSING  # TPE is seeded from (sampler_seed, worker, trials already in the study)
     worker: int = MISSING  # index of this process among those sharing the study (0, 1, ...), so they draw apart
     n_startup_trials: int = MISSING  # TPE's random trials before it models the objective
