@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
+import time
 
 import pytest
 from omegaconf import OmegaConf
@@ -12,6 +15,7 @@ from omegaconf import OmegaConf
 from irlbench.errors import InputError
 from irlbench.summary import JobSummary
 from irlbench.trainer import Job, JobInterrupted, config_hash, finished_summary
+from tests.conftest import REPO
 from tests.helpers import compose_run
 
 
@@ -78,3 +82,24 @@ def test_an_interrupted_job_records_why_and_leaves_no_result_file(tmp_path, monk
     left = {p.name for p in job_dir.iterdir()}
     assert {"summary.json", "config.yaml"} <= left <= {"summary.json", "config.yaml", "git.diff"}, left
     assert finished_summary(job_dir, run) is None  # a resumed sweep reruns it
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_the_cli_exits_130_in_one_line_with_the_job_recorded_as_interrupted(tmp_path):
+    job_dir = tmp_path / "job"
+    args = [sys.executable, "-m", "irlbench.run", "experiment=smoke", "progress_bar=false", f"hydra.run.dir={job_dir}"]
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen(args, cwd=tmp_path, env=env, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not (job_dir / "partial" / "metrics.csv").is_file() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr[-2000:]
+    assert (
+        stderr.strip().splitlines()[-1]
+        == f"irlbench: interrupted (KeyboardInterrupt): recorded in {job_dir}/summary.json"
+    )
+    summary = JobSummary.load(job_dir)
+    assert summary.status == "interrupted" and summary.error.startswith("KeyboardInterrupt")
+    assert not (job_dir / "metrics.csv").exists() and not (job_dir / "partial").exists()
