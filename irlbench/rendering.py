@@ -29,13 +29,13 @@ from omegaconf import OmegaConf
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from irlbench.envs import ENVS
-from irlbench.errors import RenderUnavailableError
+from irlbench.errors import InputError, RenderUnavailableError
 from irlbench.evaluation import EVAL_SEED_BASE, evaluation_seed, saved_policy
 from irlbench.summary import JobSummary
 
 OFFSCREEN_BACKENDS = ("egl", "osmesa")  # tried in this order where MUJOCO_GL is unset and there is no display
 RENDER_TIMEOUT_S = 600  # a child that renders longer is treated as hung (e.g. waiting for a display)
-_RENDER_UNAVAILABLE_EXIT = 3  # the child's exit status for a RenderUnavailableError (message on stderr)
+_RENDER_UNAVAILABLE_EXIT = 3  # the child's exit status where it cannot render (message on stderr)
 _PROBE = """
 import mujoco
 model = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size="1"/></worldbody></mujoco>')
@@ -177,10 +177,11 @@ def _replay_in_this_process(job_dir: Path, n_frames: int) -> JobReplay:
 
 
 def _replay_child(job_dir: str, n_frames: str, out: str) -> int:
-    """The child of ``replay_job``: writes the replay to ``out`` (.npz); exit status 3 without a backend."""
+    """The child of ``replay_job``: writes the replay to ``out`` (.npz); exit status 3 without a backend or
+    without what the env needs (an InputError, e.g. the TIAGo model offline): the report then says why."""
     try:
         replay = _replay_in_this_process(Path(job_dir), int(n_frames))
-    except RenderUnavailableError as e:
+    except (RenderUnavailableError, InputError) as e:
         print(str(e).splitlines()[0], file=sys.stderr)
         return _RENDER_UNAVAILABLE_EXIT
     np.savez(

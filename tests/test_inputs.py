@@ -5,17 +5,20 @@ The entry points run in-process (``run_hydra_main`` as ``python -m`` calls it): 
 
 from __future__ import annotations
 
+import shutil
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from irlbench.config import MAX_DEMO_TRAJECTORIES
 from irlbench.demos import Demonstrations
-from irlbench.errors import ConfigError
+from irlbench.errors import ConfigError, RenderUnavailableError
 from irlbench.run import main as run_main
 from irlbench.run import run_hydra_main
 from irlbench.tune.__main__ import main as tune_main
+from tests.conftest import REPO
 from tests.helpers import compose_run
 
 
@@ -117,4 +120,64 @@ def test_a_config_tuned_on_another_env_is_refused(tmp_path, monkeypatch, capsys)
         "irlbench: invalid config: method=tuned/pendulum/texb was tuned on env pendulum, not on env=tiago_reach; "
         "use env=pendulum, or one tuned on tiago_reach: tuned/tiago_reach/exbal, tuned/tiago_reach/gail, "
         "tuned/tiago_reach/texb, tuned/tiago_reach/twcirl"
+    )
+
+
+@pytest.mark.slow  # two child processes: the GL probe and the replay
+def test_a_picture_whose_env_model_is_unavailable_is_missing_with_the_reason(tmp_path, monkeypatch):
+    """Offline, without the TIAGo model: the report's pictures say why they are missing (the rest of the
+    report needs no model), rather than the report dying."""
+    from irlbench.rendering import gl_backend, replay_job
+
+    try:
+        gl_backend()
+    except RenderUnavailableError as e:
+        pytest.skip(str(e))
+    monkeypatch.setenv("MENAGERIE_ROOT", str(tmp_path / "no-menagerie"))  # not found, and no download tried
+    job = tmp_path / "job"
+    job.mkdir()
+    (job / "config.yaml").write_text("env:\n  name: tiago_reach\n  kwargs: {}\nseed: 0\n")
+    with pytest.raises(RenderUnavailableError, match="the TIAGo\\+\\+ model could not be loaded"):
+        replay_job(job, 2)
+
+
+@pytest.fixture
+def pendulum_sweep(tmp_path) -> Path:
+    """Two committed Pendulum jobs (texb and oracle, seed 0) in a sweep folder of their own."""
+    committed = REPO / "reports" / "data" / "pendulum-paper"
+    sweep = tmp_path / "sweep"
+    for method in ("texb", "oracle"):
+        shutil.copytree(committed / f"env=pendulum,experiment=paper,method={method},seed=0", sweep / method)
+    return sweep
+
+
+def report_error(args: list[str], capsys) -> str:
+    from irlbench.report.__main__ import main as report_main
+
+    assert report_main(args) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1, lines
+    return lines[0]
+
+
+def test_an_unknown_report_target_names_the_jobs_labels_closest_first(pendulum_sweep, tmp_path, capsys):
+    line = report_error([str(pendulum_sweep), "--target", "texbb", "--out", str(tmp_path / "r")], capsys)
+    assert line == (
+        "irlbench.report: --target texbb: no job of that label; the jobs' labels, closest first: texb, oracle"
+    )
+    assert not (tmp_path / "r").exists()
+
+
+def test_an_unwritable_report_folder_is_refused_before_loading(pendulum_sweep, capsys):
+    line = report_error([str(pendulum_sweep), "--out", "/proc/irlbench-report"], capsys)
+    assert line.startswith("irlbench.report: --out /proc/irlbench-report: cannot write there (")
+
+
+def test_a_job_of_an_unknown_env_is_named_with_the_known_envs(pendulum_sweep, tmp_path, capsys):
+    summary_path = pendulum_sweep / "texb" / "summary.json"
+    summary_path.write_text(summary_path.read_text().replace('"env": "pendulum"', '"env": "my_env"'))
+    line = report_error([str(pendulum_sweep), "--out", str(tmp_path / "r")], capsys)
+    assert line == (
+        f"irlbench.report: job {pendulum_sweep / 'texb'}: env 'my_env' is not a known env "
+        "(known: pendulum, tiago_reach)"
     )

@@ -4,14 +4,19 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 from pathlib import Path
 
 import torch
 
+from irlbench.envs import ENVS
 from irlbench.errors import InputError
+from irlbench.hydra_checks import closest_first
 from irlbench.report.build import build_report
+from irlbench.report.collect import PROTOCOL_SUFFIX, source_variant, transfer_label, variant_label
 from irlbench.report.intervals import DRAWS
 from irlbench.report.stats import TARGET_METHOD
+from irlbench.summary import JobSummary, find_job_dirs
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -32,12 +37,47 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
+def check_jobs(sweep_dirs: list[Path], target: str) -> None:
+    """Before any loading or drawing, from the jobs' summary.json alone: every job's env is a known env, and
+    ``target`` is the label of a job (the labels ``irlbench.report.load.load_record`` gives, with or
+    without the protocol suffix of older jobs)."""
+    labels = set()
+    for job_dir in find_job_dirs([d for d in sweep_dirs if d.is_dir()]):
+        summary = JobSummary.load(job_dir)
+        if summary.env not in ENVS:
+            raise InputError(
+                f"job {job_dir}: env {summary.env!r} is not a known env (known: {', '.join(sorted(ENVS))})"
+            )
+        source = summary.method_details.get("source")
+        if source is None:
+            labels.add(variant_label(summary.method, summary.overrides))
+        else:
+            labels.add(transfer_label(source_variant(source), summary.overrides))
+    if labels and PROTOCOL_SUFFIX.sub("", target) not in labels:
+        raise InputError(
+            f"--target {target}: no job of that label; the jobs' labels, closest first: "
+            + ", ".join(closest_first(target, labels))
+        )
+
+
+def check_writable(out: Path) -> None:
+    """The report is written beside ``out`` and then moved there: its parent must take a new folder."""
+    try:
+        out.resolve().parent.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryDirectory(dir=out.resolve().parent).cleanup()
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot write there ({exc.strerror}); give a writable folder") from None
+
+
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     torch.set_num_threads(1)  # tiny reward-model evaluations; training jobs may share the machine
     name = args.name or args.sweep_dirs[0].resolve().name
+    out = args.out or Path("reports") / name
     try:
-        report = build_report(args.sweep_dirs, args.out or Path("reports") / name, name, args.reps, args.target)
+        check_writable(out)
+        check_jobs(args.sweep_dirs, args.target)
+        report = build_report(args.sweep_dirs, out, name, args.reps, args.target)
     except InputError as exc:  # ReportError, an unreadable summary.json, a claims file off the schema
         print(f"irlbench.report: {exc}", file=sys.stderr)
         return 2
