@@ -61,6 +61,13 @@ class Demonstrations:
         n = obs.shape[0]
         if self.returns.shape != (n,) or self.successes.shape != (n,):
             raise DemonstrationsError(f"returns/successes must have shape ({n},)")
+        for name in ("observations", "actions", "returns"):  # a NaN would only surface as a diverged job
+            values = getattr(self, name)
+            if not np.isfinite(values).all():
+                bad = int(values.size - np.isfinite(values).sum())
+                raise DemonstrationsError(
+                    f"demonstrations' {name} hold {bad} NaN or infinite values: all must be finite"
+                )
 
     @property
     def n_trajectories(self) -> int:

@@ -14,7 +14,7 @@ import pytest
 
 from irlbench.config import MAX_DEMO_TRAJECTORIES
 from irlbench.demos import Demonstrations
-from irlbench.errors import ConfigError, RenderUnavailableError
+from irlbench.errors import ConfigError, DemonstrationsError, RenderUnavailableError
 from irlbench.run import main as run_main
 from irlbench.run import run_hydra_main
 from irlbench.tune.__main__ import main as tune_main
@@ -181,3 +181,20 @@ def test_a_job_of_an_unknown_env_is_named_with_the_known_envs(pendulum_sweep, tm
         f"irlbench.report: job {pendulum_sweep / 'texb'}: env 'my_env' is not a known env "
         "(known: pendulum, tiago_reach)"
     )
+
+
+@pytest.mark.parametrize("key", ["observations", "actions", "returns"])
+def test_non_finite_demonstrations_are_refused_when_loaded(key, tmp_path):
+    rng = np.random.default_rng(1)
+    arrays = {
+        "observations": rng.normal(size=(2, 201, 3)),
+        "actions": rng.normal(size=(2, 200, 1)),
+        "returns": np.array([-150.0, -160.0]),
+    }
+    arrays[key].flat[-1] = np.nan
+    arrays[key].flat[0] = np.inf
+    path = tmp_path / "demos.npz"
+    np.savez(path, format_version=1, env_id="Pendulum-v1", successes=np.zeros(2, bool), **arrays)
+    with pytest.raises(DemonstrationsError) as err:
+        Demonstrations.load(path)
+    assert str(err.value) == f"demonstrations' {key} hold 2 NaN or infinite values: all must be finite"
