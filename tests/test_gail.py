@@ -85,9 +85,9 @@ def state_only_run(tmp_path_factory):
 def test_smoke_run_exports_the_discriminator_reward(state_only_run):
     run_dir = state_only_run / "run"
     summary = read_summary(run_dir)
-    assert summary["status"] == "ok" and summary["timesteps_done"] == 4096
+    assert summary["status"] == "ok" and summary["timesteps_done"] == 8192
     metrics = pd.read_csv(run_dir / "metrics.csv")
-    assert list(metrics["timesteps"]) == [0, 2048, 4096]
+    assert list(metrics["timesteps"]) == [0, 4096, 8192]
     assert np.isfinite(metrics[DISC_COLUMNS].iloc[1:].to_numpy()).all()  # no losses before training
     reward = torch.jit.load(str(run_dir / "reward.pt"))
     obs = np.load(run_dir / "eval_rollouts.npz")["observations"]

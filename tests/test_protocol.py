@@ -105,7 +105,7 @@ def test_the_final_row_averages_the_final_episodes_and_periodic_rows_the_first(s
     policy = saved_policy(job.out_dir, DummyVecEnv([lambda: gym.make(info.gym_id)]))
     replay = Evaluator(info.gym_id, {}, evaluation_seeds(1, 50)).evaluate(policy)
     metrics = pd.read_csv(job.out_dir / "metrics.csv")
-    assert metrics["timesteps"].tolist() == [0, 2048, 4096]
+    assert metrics["timesteps"].tolist() == [0, 4096, 8192]
     assert metrics["eval_return_mean"].iloc[-1] == pytest.approx(replay.returns.mean(), rel=1e-6)
     assert job.run.experiment.n_eval_episodes == 10 and len(job.last_result.returns) == 50
     np.testing.assert_array_equal(final_starts(job), replay.observations[:, 0])

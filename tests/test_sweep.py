@@ -4,12 +4,14 @@ import os
 import subprocess
 import sys
 
+import pandas as pd
 import pytest
 
 from irlbench.summary import JobSummary
 from tests.conftest import REPO
 
 pytestmark = pytest.mark.slow  # multirun sweeps of CLI training jobs
+UPDATE_STATS = {"texb": "loss_total", "gail": "loss_disc", "exbal": "exbal_iteration", "twcirl": "loss_mse"}
 
 
 def multirun(*overrides: str, sweep_dir, cwd) -> subprocess.CompletedProcess:
@@ -80,3 +82,10 @@ def test_all_five_methods_in_one_parallel_sweep_write_every_artifact_and_its_rep
     assert all(s["status"] == "ok" for s in done.values())
     for job in sweep.glob("**/summary.json"):
         assert all((job.parent / name).is_file() for name in ARTIFACTS), job.parent
+    # The smoke budget updates each learned reward at least twice (conf/experiment/smoke.yaml): the rows
+    # at 4,096 and 8,192 hold the stats of two different updates.
+    for method, column in UPDATE_STATS.items():
+        rows = pd.read_csv(next(sweep.glob(f"**/*method={method}*/metrics.csv")))
+        assert rows["timesteps"].tolist() == [0, 4096, 8192], method
+        first, second = rows[column].iloc[1], rows[column].iloc[2]
+        assert pd.notna(first) and pd.notna(second) and first != second, (method, rows[column].tolist())
