@@ -10,6 +10,7 @@ import pytest
 from irlbench import perf
 
 
+@pytest.mark.needs_tiago_model  # perf.main reports the model's absence as its one-line error, exit 2
 def test_env_profile_runs_on_the_public_step_parts(capsys):
     perf.main(["env", "--steps", "30", "--repeats", "1"])
     out = capsys.readouterr().out
