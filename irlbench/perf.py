@@ -32,16 +32,8 @@ import mink
 import mujoco
 import numpy as np
 
-from irlbench.envs.tiago_reach import (
-    ARM_JOINTS,
-    EE_SITE,
-    TARGET_POS_HIGH,
-    TARGET_POS_LOW,
-    TiagoReachEnv,
-    TiagoReachExpert,
-    matrix_to_rotvec,
-    rotvec_to_matrix,
-)
+from irlbench.envs.tiago_reach import TARGET_POS_HIGH, TARGET_POS_LOW, TiagoReachEnv, TiagoReachExpert
+from irlbench.envs.tiago_scene import ARM_JOINTS, EE_SITE, matrix_to_rotvec, rotvec_to_matrix
 
 ENVS = {"tiago_reach": (TiagoReachEnv, TiagoReachExpert)}
 

@@ -16,6 +16,7 @@ import torch
 from irlbench.envs import (
     ENVS,
     tiago_reach,
+    tiago_scene,
 )
 from irlbench.envs.tiago_reach import (
     TARGET_POS_HIGH,
@@ -316,7 +317,7 @@ def test_every_contact_involves_the_right_arm(monkeypatch):
 
     monkeypatch.setattr(tiago_reach, "compiled_model", compile_unfiltered)
     unfiltered = TiagoReachEnv()
-    moving = tiago_reach._moving_geoms(unfiltered.model)
+    moving = tiago_scene.moving_geoms(unfiltered.model)
     contacts = 0
     for seed in range(4):
         for env in (filtered, unfiltered):
