@@ -8,9 +8,15 @@ if _LOCAL_MENAGERIE.is_dir():  # machines without internet carry a local copy of
     os.environ.setdefault("MENAGERIE_ROOT", str(_LOCAL_MENAGERIE))
 
 import numpy as np
+import pytest
 import torch
 
+from irlbench.envs import ENVS, tiago_push
+from irlbench.envs.tiago_push import TABLE_TOP_Z, TiagoPushEnv
+from irlbench.envs.tiago_push_features import OBSERVATION_NAMES, PUSH_TASK_FEATURES, TiagoPushTaskFeatures
 from irlbench.envs.tiago_reach import TiagoReachEnv
+from irlbench.errors import ConfigError
+from tests.conftest import read_summary
 
 torch.set_num_threads(1)
 
@@ -40,3 +46,207 @@ def test_reach_moves_as_before_the_shared_scene_module():
     for action in _reach_actions():
         observations.append(env.step(action.astype(np.float32))[0])
     np.testing.assert_allclose(np.array(observations)[[0, 6, 12]], REACH_RECORDED, rtol=1e-6, atol=1e-6)
+
+
+# --- the push env ------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def env():
+    env = TiagoPushEnv()
+    yield env
+    env.close()
+
+
+def test_observation_names_cover_the_observation(env):
+    assert len(OBSERVATION_NAMES) == env.observation_space.shape[0] == tiago_push.OBS_DIM == 28
+    assert len(set(OBSERVATION_NAMES)) == len(OBSERVATION_NAMES)
+    obs, _ = env.reset(seed=4)
+    named = dict(zip(OBSERVATION_NAMES, obs))
+    tip, cube = env.data.site("tip").xpos, env.data.body("cube").xpos
+    np.testing.assert_allclose([named["tip_x"], named["tip_y"], named["tip_z"]], tip, atol=1e-6)
+    np.testing.assert_allclose([named["cube_x"], named["cube_y"], named["cube_z"]], cube, atol=1e-6)
+    np.testing.assert_allclose([named["goal_x"], named["goal_y"]], env.goal, atol=1e-6)
+    tool_height = TABLE_TOP_Z + tiago_push.TIP_HEIGHT
+    assert named["tip_z"] == pytest.approx(tool_height, abs=0.015)  # the nominal pose, with init_noise
+    assert named["cube_sin_yaw"] ** 2 + named["cube_cos_yaw"] ** 2 == pytest.approx(1, abs=1e-5)
+    for _ in range(25):
+        obs, *_ = env.step(np.zeros(2, np.float32))
+    assert obs[14] == pytest.approx(tool_height, abs=2e-3)  # the IK holds the tool height
+    np.testing.assert_allclose(obs[3:6], 0, atol=0.02)  # and the nominal orientation
+
+
+def test_nominal_pose_puts_the_tip_home_at_the_tool_height():
+    env = TiagoPushEnv(init_noise=0)
+    env.reset(seed=0)
+    np.testing.assert_allclose(env.data.site("tip").xpos, [*tiago_push.TIP_HOME, TABLE_TOP_Z + 0.015], atol=1e-3)
+    np.testing.assert_allclose(env.data.site("ee").xmat.reshape(3, 3), np.eye(3), atol=1e-3)
+
+
+def test_reward_and_success_are_the_documented_functions_of_the_state(env):
+    obs, _ = env.reset(seed=2)
+    rng = np.random.default_rng(2)
+    observations, rewards = [], []
+    for _ in range(5):
+        obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+        assert not terminated and not truncated
+        d_tip = np.linalg.norm(obs[12:14] - obs[15:17])
+        d_goal = np.linalg.norm(obs[15:17] - obs[24:26])
+        assert reward == pytest.approx(-(d_tip + 2 * d_goal), abs=1e-5)
+        assert info["is_success"] == (d_goal < 0.02)
+        observations.append(obs)
+        rewards.append(reward)
+    batch = ENVS["tiago_push"].state_reward(torch.as_tensor(np.stack(observations)))
+    np.testing.assert_allclose(batch.numpy(), rewards, atol=1e-5)
+
+
+def test_goals_lie_in_the_region_at_the_documented_distance(env):
+    x_low, x_high, y_low, y_high = env.region
+    for seed in range(100):
+        obs, _ = env.reset(seed=seed)
+        cube, goal = obs[15:17], obs[24:26]
+        for point in (cube, goal):
+            assert x_low - 1e-6 <= point[0] <= x_high + 1e-6 and y_low - 1e-6 <= point[1] <= y_high + 1e-6
+        assert 0.08 - 1e-6 <= np.linalg.norm(goal - cube) <= 0.12 + 1e-6
+
+
+def test_the_cube_stays_put_untouched_and_moves_when_pushed(env):
+    """Contact: untouched, the cube moves less than 1 mm over an episode and rests on the table; the tool
+    driven into it pushes it along."""
+    half = env.cube_half_size
+    obs, _ = env.reset(seed=0)
+    start = obs[15:18].copy()
+    for _ in range(ENVS["tiago_push"].horizon):
+        obs, *_ = env.step(np.zeros(2, np.float32))
+        assert obs[17] == pytest.approx(TABLE_TOP_Z + half, abs=1e-3)  # the table holds it
+    assert np.linalg.norm(obs[15:18] - start) < 1e-3
+    obs, _ = env.reset(seed=0)
+    for _ in range(60):
+        towards = obs[15:17] - obs[12:14]
+        obs, *_ = env.step((towards / np.linalg.norm(towards)).astype(np.float32))
+    moved = obs[15:17] - start[:2]
+    assert np.linalg.norm(moved) > 0.02 and obs[17] == pytest.approx(TABLE_TOP_Z + half, abs=1e-3)
+
+
+def test_expert_pushes_the_cube_to_the_goal():
+    import gymnasium as gym
+
+    from irlbench.evaluation import evaluation_seeds
+
+    env = gym.make("irlbench/TiagoPush-v0")
+    expert = ENVS["tiago_push"].make_expert(env)
+    for seed in evaluation_seeds(1, 3):  # seed 1's first final-evaluation episodes
+        obs, _ = env.reset(seed=seed)
+        truncated = False
+        while not truncated:
+            obs, _, terminated, truncated, info = env.step(expert(obs))
+            assert not terminated
+        assert info["is_success"], (seed, info)
+
+
+def test_gymnasium_env_checker(env):
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(env, skip_render_check=True)
+
+
+@pytest.mark.parametrize("action, problem", [(np.array([np.nan, 0.0]), "finite"), (np.zeros(6), r"shape \(2,\)")])
+def test_bad_actions_raise_a_clear_error(env, action, problem):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=problem):
+        env.step(action)
+
+
+# --- options ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "key, value, message",
+    [
+        ("cube_size", 0, "env.kwargs.cube_size must be in [0.02, 0.08] m (got 0.0)"),
+        ("cube_size", -0.04, "env.kwargs.cube_size must be in [0.02, 0.08] m (got -0.04)"),
+        ("table_friction_scale", -0.5, "env.kwargs.table_friction_scale must be >= 0 (got -0.5)"),
+        ("cube_mass_scale", 0, "env.kwargs.cube_mass_scale must be > 0 (got 0.0)"),
+        ("region", [0.58, 1.2, -0.25, 0.0], "env.kwargs.region must be "),  # past the table's reachable part
+        ("region", [0.58, 0.73, -0.6, -0.45], "env.kwargs.region must be "),  # off the table
+        ("region", [0.73, 0.58, -0.25, 0.0], "env.kwargs.region must be "),  # low > high
+        ("goal_distance", [0.12, 0.08], "env.kwargs.goal_distance must be [low, high] m with 0 < low <= high"),
+        ("goal_distance", [0.05, 0.2], "env.kwargs.goal_distance [0.05, 0.2] does not fit env.kwargs.region"),
+    ],
+)
+def test_bad_options_are_one_line_errors(key, value, message):
+    with pytest.raises(ConfigError) as raised:
+        ENVS["tiago_push"].check_options({key: value})
+    assert str(raised.value).startswith(f"invalid config: {message}") and "\n" not in str(raised.value)
+
+
+def test_a_region_error_states_the_accepted_box():
+    with pytest.raises(ConfigError) as raised:
+        tiago_push.check_options({"region": [0.58, 1.2, -0.25, 0.0]})
+    assert "x in [0.57, 0.74] and y in [-0.35, 0.05] m (got [0.58, 1.2, -0.25, 0.0])" in str(raised.value)
+
+
+def test_the_yaml_defaults_are_the_envs_and_pass_the_checks():
+    import inspect
+
+    from omegaconf import OmegaConf
+
+    conf = OmegaConf.load(pathlib.Path(__file__).resolve().parents[1] / "conf" / "env" / "tiago_push.yaml")
+    kwargs = OmegaConf.to_container(conf.kwargs)
+    ENVS["tiago_push"].check_options(kwargs)
+    defaults = inspect.signature(TiagoPushEnv.__init__).parameters
+    for key, value in kwargs.items():
+        if key in defaults:
+            expected = defaults[key].default
+            assert value == (list(expected) if isinstance(expected, tuple) else expected), key
+
+
+@pytest.mark.slow
+def test_cli_refuses_a_bad_cube_before_anything_runs(cli):
+    run_dir, proc = cli("env=tiago_push", "method=texb", "env.kwargs.cube_size=0", check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "irlbench: invalid config: env.kwargs.cube_size must be in [0.02, 0.08] m (got 0.0)"
+    ]
+    assert not (run_dir / "summary.json").exists()
+
+
+def test_dynamics_options_scale_the_cube_and_the_table():
+    nominal, shifted = TiagoPushEnv(), TiagoPushEnv(cube_mass_scale=1.5, table_friction_scale=0.4, cube_size=0.05)
+    assert nominal.model.body("cube").mass[0] == pytest.approx(0.1)
+    assert shifted.model.body("cube").mass[0] == pytest.approx(0.15)
+    assert nominal.model.geom("table").friction[0] == pytest.approx(0.5)
+    assert shifted.model.geom("table").friction[0] == pytest.approx(0.2)
+    assert shifted.model.geom("cube").size == pytest.approx([0.025] * 3)
+    assert shifted.reset(seed=0)[0][17] == pytest.approx(TABLE_TOP_Z + 0.025, abs=1e-6)  # resting on the table
+
+
+# --- task features ------------------------------------------------------------------------------
+
+
+def test_task_features_are_the_documented_quantities():
+    obs = np.zeros((1, 28), np.float32)
+    obs[0, 6:9] = (0.1, -0.2, 0.05)  # ee velocity
+    obs[0, 12:14] = (0.60, -0.10)  # tip
+    obs[0, 15:17] = (0.63, -0.14)  # cube
+    obs[0, 20:23] = (0.03, 0.04, 0.0)  # cube velocity
+    obs[0, 24:26] = (0.70, -0.02)  # goal
+    features = ENVS["tiago_push"].task_features()(torch.as_tensor(obs)).double().numpy()[0]
+    assert isinstance(ENVS["tiago_push"].task_features(), TiagoPushTaskFeatures)
+    expected = [0.03, -0.04, 0.05, 0.07, 0.12, np.hypot(0.07, 0.12), 0.05, np.sqrt(0.01 + 0.04 + 0.0025)]
+    assert len(PUSH_TASK_FEATURES) == len(expected)
+    np.testing.assert_allclose(features, expected, atol=1e-6)
+
+
+# --- end to end -------------------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", [("method=texb",), ("method=exbal", "method.features=task")])
+def test_smoke_runs_on_tiago_push(cli, method):
+    cheap = ("experiment.n_eval_episodes=2", "experiment.n_final_eval_episodes=3", "ppo.n_envs=4")
+    run_dir, _ = cli("env=tiago_push", *method, *cheap)
+    summary = read_summary(run_dir)
+    assert summary["status"] == "ok", summary["error"]
+    assert summary["env"] == "tiago_push" and summary["reference"]["expert_success_rate"] >= 0.9
+    assert (run_dir / "reward.pt").is_file()

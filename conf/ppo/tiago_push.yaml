@@ -1,0 +1,23 @@
+# PPO on TIAGo push, shared by every method: reach's settings (conf/ppo/tiago_reach.yaml), NOT tuned for push
+# yet. The oracle gate (docs/tiago_push.md, "PPO settings to start from") chooses them, on the oracle alone.
+defaults:
+  - ppo_config
+  - _self_
+policy: MlpPolicy
+n_envs: 8
+n_steps: 256           # 2,048 env steps per rollout (about 10 push episodes of 200 steps)
+batch_size: 256
+gamma: 0.95
+gae_lambda: 0.95
+learning_rate: 3.0e-4
+n_epochs: 10
+ent_coef: 0.0
+clip_range: 0.2
+use_sde: false
+sde_sample_freq: -1
+max_grad_norm: 0.5
+vf_coef: 0.5
+policy_kwargs: {net_arch: [128, 128], log_std_init: -1.0}  # std 0.37 on [-1, 1] actions
+normalize_observations: true
+normalize_rewards: true
+clip_observations: 10.0
