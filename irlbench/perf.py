@@ -7,6 +7,12 @@ python -m irlbench.perf env [--env tiago_reach] [--steps N] [--repeats R] [--n-s
     values are timed side by side, interleaved repeat by repeat.
 python -m irlbench.perf expert [--env tiago_reach] [--episodes N]
     the scripted expert's success rate and mean final position error over seeded episodes.
+python -m irlbench.perf expert --env tiago_push [--episodes N] [--seeds S ...]
+    the push expert on job seeds S's first N final-evaluation episodes (the evaluator's own, protocol 3):
+    success rate and final cube-to-goal distance per seed.
+python -m irlbench.perf env-pair [--envs A B] [--steps N] [--repeats R]
+    random-action env steps/s of two envs and each one's physics + IK bound, interleaved repeat by repeat
+    (the same load on both), and the ratio of their env steps/s.
 python -m irlbench.perf reach [--rot-range R ...] [--samples N] [--starts K]
     offline IK reachability: the fraction of targets (the 8 box corners x the 8 orientation
     extremes, and N uniform samples) that IK reaches from the nominal arm pose, and from the
@@ -32,10 +38,11 @@ import mink
 import mujoco
 import numpy as np
 
+from irlbench.envs.tiago_push import TiagoPushEnv, TiagoPushExpert
 from irlbench.envs.tiago_reach import TARGET_POS_HIGH, TARGET_POS_LOW, TiagoReachEnv, TiagoReachExpert
 from irlbench.envs.tiago_scene import ARM_JOINTS, EE_SITE, matrix_to_rotvec, rotvec_to_matrix
 
-ENVS = {"tiago_reach": (TiagoReachEnv, TiagoReachExpert)}
+ENVS = {"tiago_reach": (TiagoReachEnv, TiagoReachExpert), "tiago_push": (TiagoPushEnv, TiagoPushExpert)}
 
 
 def horizon(name: str) -> int:
@@ -183,6 +190,49 @@ def bench_expert(name: str, episodes: int) -> None:
     print(f"  success rate at the final step  {np.mean(successes):.3f}")
     print(f"  mean final d_pos                {np.mean(final_d_pos) * 100:.2f} cm")
     print(f"  median final d_pos              {np.median(final_d_pos) * 100:.2f} cm")
+
+
+def bench_push_expert(seeds: list[int], episodes: int) -> None:
+    from irlbench.evaluation import evaluation_seeds
+
+    env = TiagoPushEnv()
+    expert = TiagoPushExpert.for_env(env)
+    steps = horizon("tiago_push")
+    print(f"tiago_push expert on the first {episodes} final-evaluation episodes of seeds {seeds} ({steps} steps each):")
+    all_successes = []
+    for seed in seeds:
+        successes, final_d_goal = [], []
+        for reset_seed in evaluation_seeds(seed, episodes):
+            obs, info = env.reset(seed=reset_seed)
+            for _ in range(steps):
+                obs, _, _, _, info = env.step(expert(obs))
+            successes.append(info["is_success"])
+            final_d_goal.append(info["d_goal"])
+        all_successes += successes
+        print(
+            f"  seed {seed}: success {np.mean(successes):.2f} ({sum(successes)}/{episodes}), final cube-goal "
+            f"distance median {np.median(final_d_goal) * 100:.2f} cm, max {np.max(final_d_goal) * 100:.2f} cm"
+        )
+    print(f"  all: success {np.mean(all_successes):.3f}")
+
+
+def bench_env_pair(names: list[str], steps: int, repeats: int) -> None:
+    """Env steps/s and bounds of two envs, interleaved repeat by repeat."""
+    benches = {}
+    for name in names:
+        env = ENVS[name][0]()
+        env.reset(seed=0)
+        benches[name] = EnvBench(env, steps, horizon(name))
+    for _ in range(repeats):
+        for bench in benches.values():
+            bench.run_env()
+            bench.run_bound()
+            bench.run_parts()
+    for name, bench in benches.items():
+        bench.report(name)
+    (first, first_bench), (second, second_bench) = benches.items()
+    ratio = statistics.median(second_bench.env_rates) / statistics.median(first_bench.env_rates)
+    print(f"  env steps/s {second} / {first}: {ratio:.2f}")
 
 
 class PoseIK:
@@ -458,8 +508,13 @@ def main(argv: list[str] | None = None) -> None:
     expert_parser = sub.add_parser("expert", help="scripted expert success rate")
     expert_parser.add_argument("--env", default="tiago_reach", choices=sorted(ENVS))
     expert_parser.add_argument("--episodes", type=int, default=100)
+    expert_parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4], help="tiago_push: job seeds")
+    pair_parser = sub.add_parser("env-pair", help="env steps/s of two envs, interleaved")
+    pair_parser.add_argument("--envs", nargs=2, default=["tiago_reach", "tiago_push"], choices=sorted(ENVS))
+    pair_parser.add_argument("--steps", type=int, default=500)
+    pair_parser.add_argument("--repeats", type=int, default=5)
     reach_parser = sub.add_parser("reach", help="offline IK reachability scan of the target box")
-    reach_parser.add_argument("--env", default="tiago_reach", choices=sorted(ENVS))
+    reach_parser.add_argument("--env", default="tiago_reach", choices=["tiago_reach"])
     reach_parser.add_argument("--rot-range", type=float, nargs="+", default=None, help="default: the env's, and pi/4")
     reach_parser.add_argument("--samples", type=int, default=100)
     reach_parser.add_argument("--starts", type=int, default=3)
@@ -483,6 +538,10 @@ def main(argv: list[str] | None = None) -> None:
         one_run(args.kind, args.env, args.steps, args.method, args.overrides, args.out_dir)
     elif args.command == "env":
         bench_env(args.env, args.steps, args.repeats, args.n_substeps)
+    elif args.command == "env-pair":
+        bench_env_pair(args.envs, args.steps, args.repeats)
+    elif args.command == "expert" and args.env == "tiago_push":
+        bench_push_expert(args.seeds, args.episodes)
     elif args.command == "reach":
         rot_ranges = args.rot_range or sorted({ENVS[args.env][0]().target_rot_range, float(np.pi / 4)})
         bench_reach(args.env, rot_ranges, args.samples, args.starts)

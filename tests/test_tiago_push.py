@@ -76,6 +76,24 @@ def test_observation_names_cover_the_observation(env):
     np.testing.assert_allclose(obs[3:6], 0, atol=0.02)  # and the nominal orientation
 
 
+def test_the_tool_reaches_the_whole_reachable_box():
+    """IK from the reach env's nominal pose gets the tip to the corners, edge midpoints and centre of the
+    box that region checks and the tool's reference clamp rely on, at the tool height and orientation."""
+    import itertools
+
+    from irlbench.perf import PoseIK
+
+    reach = TiagoReachEnv()
+    reach.reset(seed=0)
+    ik, nominal = PoseIK(reach), reach.nominal_qpos[reach.arm_qpos_indices]
+    xs = (*tiago_push.REACHABLE_TIP_X, np.mean(tiago_push.REACHABLE_TIP_X))
+    ys = (*tiago_push.REACHABLE_TIP_Y, np.mean(tiago_push.REACHABLE_TIP_Y))
+    for x, y in itertools.product(xs, ys):
+        site = np.array([x, y, TABLE_TOP_Z + tiago_push.TIP_HEIGHT]) - tiago_push.TIP_OFFSET
+        d_pos, d_rot = ik.solve(site, np.zeros(3), nominal, iters=150)
+        assert d_pos < 3e-3 and d_rot < 2e-2, (x, y, d_pos, d_rot)
+
+
 def test_nominal_pose_puts_the_tip_home_at_the_tool_height():
     env = TiagoPushEnv(init_noise=0)
     env.reset(seed=0)
@@ -183,7 +201,7 @@ def test_bad_options_are_one_line_errors(key, value, message):
 def test_a_region_error_states_the_accepted_box():
     with pytest.raises(ConfigError) as raised:
         tiago_push.check_options({"region": [0.58, 1.2, -0.25, 0.0]})
-    assert "x in [0.57, 0.74] and y in [-0.35, 0.05] m (got [0.58, 1.2, -0.25, 0.0])" in str(raised.value)
+    assert "x in [0.57, 0.73] and y in [-0.33, 0.05] m (got [0.58, 1.2, -0.25, 0.0])" in str(raised.value)
 
 
 def test_the_yaml_defaults_are_the_envs_and_pass_the_checks():
@@ -250,3 +268,32 @@ def test_smoke_runs_on_tiago_push(cli, method):
     assert summary["status"] == "ok", summary["error"]
     assert summary["env"] == "tiago_push" and summary["reference"]["expert_success_rate"] >= 0.9
     assert (run_dir / "reward.pt").is_file()
+
+
+# --- irlbench.perf's push measurements --------------------------------------------------------------
+
+
+def test_perf_measures_the_push_expert_on_the_evaluators_episodes(capsys):
+    from irlbench import perf
+
+    perf.main(["expert", "--env", "tiago_push", "--episodes", "1", "--seeds", "3"])
+    out = capsys.readouterr().out
+    assert "first 1 final-evaluation episodes of seeds [3]" in out
+    assert "  seed 3: success 1.00 (1/1)" in out  # episode 1,003,000, which the expert pushes home
+
+
+def test_perf_times_push_against_reach_in_one_run(capsys):
+    from irlbench import perf
+
+    perf.main(["env-pair", "--steps", "20", "--repeats", "1"])
+    out = capsys.readouterr().out
+    assert "tiago_reach: 10 substeps x 4 ms, 20 steps, median of 1" in out
+    assert "tiago_push: 10 substeps x 4 ms, 20 steps, median of 1" in out
+    assert "env steps/s tiago_push / tiago_reach: " in out
+
+
+@pytest.mark.slow
+def test_observation_spread_is_the_experts():
+    from irlbench.envs.perturbations import expert_state_spread
+
+    np.testing.assert_allclose(expert_state_spread("tiago_push"), tiago_push.OBSERVATION_SPREAD, rtol=1e-3)

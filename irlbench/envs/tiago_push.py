@@ -72,9 +72,9 @@ OBS_DIM = len(OBSERVATION_NAMES)
 ACT_DIM = 2
 # Per-dimension std of the expert's states (perturbations.expert_state_spread): obs_noise_std's unit.
 OBSERVATION_SPREAD = np.array(
-    [0.05437, 0.07477, 0.004327, 0.004161, 0.01178, 0.02145, 0.05835, 0.06348, 0.02105, 0.04843, 0.06521]
-    + [0.0896, 0.05436, 0.07477, 0.00478, 0.04121, 0.07033, 0.0001136, 0.4955, 0.3669, 0.03015, 0.02853]
-    + [0.0079, 0.4269, 0.04167, 0.06665, 0.05426, 0.07689]
+    [0.05434, 0.07492, 0.00432, 0.004164, 0.01177, 0.02145, 0.05832, 0.06357, 0.02098, 0.04841, 0.0651]
+    + [0.08971, 0.05432, 0.07491, 0.004772, 0.04121, 0.07032, 0.0001138, 0.4952, 0.3665, 0.03011, 0.02851]
+    + [0.007876, 0.427, 0.04167, 0.06665, 0.05422, 0.07704]
 )
 
 TABLE_TOP_Z = 0.60
@@ -92,11 +92,12 @@ TIP_HOME = np.array([0.53, -0.125])
 # IK (irlbench.perf.PoseIK, best of 9 starts) for the tip at TIP_HOME, the tool height and the nominal
 # orientation; >= 0.21 rad from every joint limit.
 NOMINAL_ARM_QPOS = np.array([0.657, 1.347, 0.924, 2.135, -0.681, -1.204, 0.443])
-# The tip reaches (IK to the tool height at the nominal orientation from the nominal pose, on a 3 cm grid;
-# docs/tiago_push.md) x in [0.52, 0.79] for y in [-0.40, 0.10]. A region must leave APPROACH_MARGIN to
+# The tip reaches the box x in [0.52, 0.78], y in [-0.38, 0.10] at the tool height and the nominal orientation
+# (IK from the reach env's nominal pose: a 3 cm grid in docs/tiago_push.md; the box's corners, edge midpoints
+# and centre in tests/test_tiago_push.py). A region must leave APPROACH_MARGIN to
 # its edges: room for the tool behind a cube on the region's border.
-REACHABLE_TIP_X = (0.52, 0.79)
-REACHABLE_TIP_Y = (-0.40, 0.10)
+REACHABLE_TIP_X = (0.52, 0.78)
+REACHABLE_TIP_Y = (-0.38, 0.10)
 APPROACH_MARGIN = 0.05
 REACHABLE_LOW = np.array([REACHABLE_TIP_X[0], REACHABLE_TIP_Y[0]])
 REACHABLE_HIGH = np.array([REACHABLE_TIP_X[1], REACHABLE_TIP_Y[1]])
@@ -127,8 +128,9 @@ class PushScene:
     table_friction_scale: float = 1.0
 
 
-def build_push_model(scene: PushScene = PushScene(), filter_held_contacts: bool = True) -> mujoco.MjModel:
-    """The push scene of the module docstring (nominal dynamics; ``compiled_model`` applies the scales)."""
+def build_push_model(scene: PushScene = PushScene()) -> mujoco.MjModel:
+    """The push scene of the module docstring with ``scene``'s cube and table (``compiled_model`` adds the
+    arm's dynamics and the timestep). Held-held robot contacts are filtered as on reach."""
     spec = tiago_arm_spec()
     spec.worldbody.add_body(name="table", pos=[sum(TABLE_X) / 2, sum(TABLE_Y) / 2, TABLE_TOP_Z - 0.02]).add_geom(
         name="table",
@@ -177,7 +179,7 @@ def build_push_model(scene: PushScene = PushScene(), filter_held_contacts: bool 
         rgba=[0.2, 0.2, 0.2, 1.0],
     )
     tool.add_site(name="tip", pos=TIP_OFFSET)
-    return compile_scene(spec, filter_held_contacts, task_bodies=("table", "cube", "goal"))
+    return compile_scene(spec, task_bodies=("table", "cube", "goal"))
 
 
 @functools.cache
