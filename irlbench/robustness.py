@@ -65,6 +65,7 @@ DYNAMICS_FACTORS = (0.8, 1.2)  # times the job's own value of each dynamics opti
 DYNAMICS_OPTIONS = {
     "pendulum": {"m": 1.0, "l": 1.0, "g": 10.0},
     "tiago_reach": {"arm_kp_scale": 1.0, "arm_mass_scale": 1.0, "arm_damping_scale": 1.0},
+    "tiago_push": {"cube_mass_scale": 1.0, "table_friction_scale": 1.0},  # push's own, as issue 29 asks
 }
 
 

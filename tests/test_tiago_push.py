@@ -175,6 +175,21 @@ def test_bad_actions_raise_a_clear_error(env, action, problem):
         env.step(action)
 
 
+def test_rgb_array_renders_or_says_why():
+    from irlbench.errors import RenderUnavailableError
+
+    env = TiagoPushEnv(render_mode="rgb_array", render_size=(48, 64))
+    env.reset(seed=0)
+    try:
+        frame = env.render()
+    except RenderUnavailableError as e:
+        assert "TiagoPushEnv rgb_array rendering needs an OpenGL backend" in str(e)
+    else:
+        assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    finally:
+        env.close()
+
+
 # --- options ---------------------------------------------------------------------------------
 
 
