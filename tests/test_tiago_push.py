@@ -76,6 +76,26 @@ def test_observation_names_cover_the_observation(env):
     np.testing.assert_allclose(obs[3:6], 0, atol=0.02)  # and the nominal orientation
 
 
+def test_the_reference_leads_the_tip_by_at_most_max_lead_inside_the_reachable_box(env):
+    """A constant action far past the reachable box: the reference never runs away from the lagging tip."""
+    obs, _ = env.reset(seed=0)
+    leads = []
+    for _ in range(80):
+        obs, *_ = env.step(np.array([-1.0, -1.0], np.float32))
+        leads.append(np.linalg.norm(obs[26:28] - obs[12:14]))
+        assert np.all(obs[26:28] >= tiago_push.REACHABLE_LOW - 1e-6)
+    assert max(leads) <= tiago_push.MAX_LEAD + 1e-6 and max(leads) > 0.5 * tiago_push.MAX_LEAD
+    np.testing.assert_allclose(obs[26:28], tiago_push.REACHABLE_LOW, atol=1e-6)  # held at the corner
+
+
+def test_coverage_states_are_consistent_tool_poses():
+    states = ENVS["tiago_push"].coverage_states(500, np.random.default_rng(0))
+    assert states.shape == (500, 28) and states.dtype == np.float32
+    np.testing.assert_allclose(states[:, 12:15] - states[:, 0:3], np.tile(tiago_push.TIP_OFFSET, (500, 1)), atol=1e-6)
+    assert np.all(np.isfinite(ENVS["tiago_push"].state_reward(torch.as_tensor(states)).numpy()))
+    assert "uniform in a box" in ENVS["tiago_push"].coverage_description()
+
+
 def test_the_tool_reaches_the_whole_reachable_box():
     """IK from the reach env's nominal pose gets the tip to the corners, edge midpoints and centre of the
     box that region checks and the tool's reference clamp rely on, at the tool height and orientation."""
