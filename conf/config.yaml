@@ -2,7 +2,7 @@
 defaults:
   - run_config          # the typed schema (irlbench/config.py)
   - method: texb        # texb | oracle | gail | exbal | twcirl
-  - env: pendulum       # pendulum | tiago_reach
+  - env: pendulum       # pendulum | tiago_reach | tiago_push
   - ppo: ${env}         # PPO settings of the chosen env, shared by every method
   - demos: ${env}       # expert demonstrations of the chosen env, the same for every method
   - experiment: quick   # smoke (tests) | quick (minutes) | paper (published runs)

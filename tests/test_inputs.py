@@ -14,6 +14,7 @@ import pytest
 
 from irlbench.config import MAX_DEMO_TRAJECTORIES
 from irlbench.demos import Demonstrations
+from irlbench.envs import ENVS
 from irlbench.errors import ConfigError, DemonstrationsError, RenderUnavailableError
 from irlbench.run import main as run_main
 from irlbench.run import run_hydra_main
@@ -179,7 +180,7 @@ def test_a_job_of_an_unknown_env_is_named_with_the_known_envs(pendulum_sweep, tm
     line = report_error([str(pendulum_sweep), "--out", str(tmp_path / "r")], capsys)
     assert line == (
         f"irlbench.report: job {pendulum_sweep / 'texb'}: env 'my_env' is not a known env "
-        "(known: pendulum, tiago_reach)"
+        f"(known: {', '.join(sorted(ENVS))})"
     )
 
 

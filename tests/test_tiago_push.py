@@ -2,6 +2,8 @@
 
 import os
 import pathlib
+import subprocess
+import sys
 
 _LOCAL_MENAGERIE = pathlib.Path(__file__).resolve().parents[2] / "shared" / "menagerie"
 if _LOCAL_MENAGERIE.is_dir():  # machines without internet carry a local copy of the model
@@ -196,18 +198,32 @@ def test_bad_actions_raise_a_clear_error(env, action, problem):
 
 
 def test_rgb_array_renders_or_says_why():
+    """In a child process under the backend irlbench.rendering picks: headless, MuJoCo's default GLFW aborts the
+    process that tries it (docs/design-notes.md), which would take a test worker with it."""
     from irlbench.errors import RenderUnavailableError
+    from irlbench.rendering import gl_backend
 
-    env = TiagoPushEnv(render_mode="rgb_array", render_size=(48, 64))
-    env.reset(seed=0)
     try:
-        frame = env.render()
+        backend = gl_backend()
     except RenderUnavailableError as e:
-        assert "TiagoPushEnv rgb_array rendering needs an OpenGL backend" in str(e)
-    else:
-        assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8 and frame.std() > 0
-    finally:
-        env.close()
+        pytest.skip(str(e))
+    code = (
+        "import numpy as np\n"
+        "from irlbench.envs.tiago_push import TiagoPushEnv\n"
+        "env = TiagoPushEnv(render_mode='rgb_array', render_size=(48, 64))\n"
+        "env.reset(seed=0)\n"
+        "frame = env.render()\n"
+        "print(frame.shape, frame.dtype, frame.std() > 0)\n"
+    )
+    child = subprocess.run(
+        [sys.executable, "-c", code],
+        env={**os.environ, "MUJOCO_GL": backend},
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert child.returncode == 0, child.stderr[-2000:]
+    assert child.stdout.split("\n")[-2] == "(48, 64, 3) uint8 True"
 
 
 # --- options ---------------------------------------------------------------------------------
