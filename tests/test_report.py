@@ -35,6 +35,16 @@ def test_epic_distance_is_zero_for_positive_affine_and_one_for_sign_flip():
     assert math.isnan(epic_distance(np.ones(10), np.arange(10.0)))  # a constant reward has no direction
 
 
+def test_recovery_metrics_keep_nine_decimals_so_kernel_last_bits_do_not_reach_the_tables():
+    r = np.random.default_rng(0).normal(size=500)
+    # an affine copy, up to noise far below the grid: exactly 0 and 1 (EPIC's square root would turn a
+    # 1e-16 correlation deficit into 7e-9)
+    assert epic_distance(2 * r + 3 + 1e-12 * np.random.default_rng(1).normal(size=500), r) == 0.0
+    assert pearson(-r + 5, r) == -1.0
+    noisy = r + 0.3 * np.random.default_rng(2).normal(size=500)
+    assert pearson(noisy, r) == round(pearson(noisy, r), 9) != round(pearson(noisy, r), 8)
+
+
 def test_correlations():
     x = np.arange(10.0)
     assert pearson(x, 3 * x - 1) == pytest.approx(1.0)

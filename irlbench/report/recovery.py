@@ -11,7 +11,8 @@ same states and methods are ranked on like terms.
 Rewards are evaluated in float64 and compared on a grid of ``RESOLUTION`` of their range, so that a report
 rebuilt on another machine gives the same numbers: in float32, nearly equal states (Pendulum's expert holds
 still for most of an episode) give tied rewards whose order the machine's kernels decide, and the Spearman
-correlation over them moved by up to 0.01 between two builds of the same data.
+correlation over them moved by up to 0.01 between two builds of the same data. The correlations, and EPIC from
+them, are then kept to ``DECIMALS`` decimals, which their kernel-dependent last bits do not reach.
 """
 
 from __future__ import annotations
@@ -33,6 +34,9 @@ if TYPE_CHECKING:
 N_COVERAGE = 10_000
 COVERAGE_SEED = 0
 RESOLUTION = 1e-9  # of a reward's range: far above float64 rounding, far below any difference a policy could use
+# Correlations are kept to this many decimals: their last bits follow the BLAS kernel's summation order (5e-13
+# between two CPUs), and EPIC's square root near a correlation of 1 blows that up to 1e-8 (the oracle's 7e-9).
+DECIMALS = 9
 STATE_SETS = ("uniform", "expert", "agent")
 
 
@@ -56,19 +60,20 @@ def _comparable(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray] |
 def pearson(x: np.ndarray, y: np.ndarray) -> float:
     """Pearson correlation; NaN where ``_comparable`` says undefined."""
     pair = _comparable(x, y)
-    return math.nan if pair is None else float(np.corrcoef(*pair)[0, 1])
+    return math.nan if pair is None else round(float(np.corrcoef(*pair)[0, 1]), DECIMALS)
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
     """Spearman rank correlation, ties ranked alike; NaN where ``_comparable`` says undefined."""
     pair = _comparable(x, y)
-    return math.nan if pair is None else float(stats.spearmanr(*pair).statistic)
+    return math.nan if pair is None else round(float(stats.spearmanr(*pair).statistic), DECIMALS)
 
 
 def epic_distance(learned: np.ndarray, true: np.ndarray) -> float:
-    """EPIC distance of two state-only rewards sampled on the coverage distribution, in [0, 1]."""
+    """EPIC distance of two state-only rewards sampled on the coverage distribution, in [0, 1], from the
+    correlation at ``DECIMALS`` (an affine copy of the true reward is at 0, on every machine)."""
     rho = pearson(learned, true)
-    return math.sqrt(max(0.0, 1.0 - rho) / 2.0) if not math.isnan(rho) else math.nan
+    return round(math.sqrt(max(0.0, 1.0 - rho) / 2.0), DECIMALS) if not math.isnan(rho) else math.nan
 
 
 def coverage_states(env: str) -> np.ndarray:
