@@ -33,6 +33,7 @@ def test_good_pendulum_options_pass():
     ENVS["pendulum"].check_options({"g": 9.81, "render_mode": None})
 
 
+@pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
 def test_a_pendulum_run_never_imports_mujoco():
     """The env registry describes TIAGo reach without importing its module (and so MuJoCo)."""
     import subprocess

@@ -201,6 +201,7 @@ def toy_env(name: str, landscape: bool) -> EnvInfo:
     return ToyInfo(name=name, gym_id=f"irlbench-test/{name}-v0", horizon=10, has_landscape=landscape)
 
 
+@pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
 def test_report_draws_the_landscape_of_every_env_that_defines_one(tmp_path, monkeypatch):
     monkeypatch.setitem(ENVS, "toy", toy_env("toy", landscape=True))
     monkeypatch.setitem(ENVS, "flat", toy_env("flat", landscape=False))

@@ -102,6 +102,7 @@ def test_the_expert_of_jobs_with_other_env_options_is_another_reference(robust_s
     assert {"texb[env.kwargs.obs_noise_std=0.03]", "expert[env.kwargs.obs_noise_std=0.03]", "expert"} <= methods
 
 
+@pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
 def test_the_report_has_a_robustness_section_with_its_figure_or_says_how_to_get_one(robust_sweep, tmp_path):
     report = build_report([robust_sweep], tmp_path / "report").read_text()
     section = report.split("## 9. Robustness", 1)[1]

@@ -72,6 +72,7 @@ def test_the_nominal_dynamics_values_are_the_envs_defaults():
     assert set(robustness.DYNAMICS_OPTIONS) == set(ENVS)
 
 
+@pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
 def test_robustness_writes_every_grid_row_and_a_rerun_skips_the_job(tmp_path):
     job = fake_job(tmp_path / "sweep" / "job")
     assert robustness.main([str(tmp_path / "sweep"), "--no-progress-bar"]) == 0
@@ -99,6 +100,7 @@ def test_robustness_writes_every_grid_row_and_a_rerun_skips_the_job(tmp_path):
     assert (job / "robustness.csv").stat().st_mtime_ns == written
 
 
+@pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
 def test_a_file_of_another_grid_or_episode_count_is_rewritten(tmp_path):
     job = fake_job(tmp_path / "sweep" / "job", n_final=1)
     robustness.run([tmp_path / "sweep"], progress_bar=False)
@@ -110,6 +112,7 @@ def test_a_file_of_another_grid_or_episode_count_is_rewritten(tmp_path):
     np.testing.assert_array_equal(pd.read_csv(job / "robustness.csv")["return_mean"], table["return_mean"])
 
 
+@pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
 def test_expert_and_random_levels_are_shared_by_jobs_of_the_same_episodes(tmp_path, monkeypatch):
     fake_job(tmp_path / "sweep" / "a", seed=1, n_final=1)
     fake_job(tmp_path / "sweep" / "b", seed=1, n_final=1)

@@ -191,6 +191,7 @@ def fake_study(tmp_path_factory):
         return run_study(tuning, overrides=list(TINY), command="python -m irlbench.tune (test)"), tuning
 
 
+@pytest.mark.slow  # the 8-trial fake study (its fixture) takes over ~5 s
 def test_diverged_jobs_are_failed_trials_and_scores_are_mean_normalized(fake_study):
     study, _ = fake_study
     assert len(study.trials) == 8 and all(counts_in_budget(t) for t in study.trials)
@@ -206,6 +207,7 @@ def test_diverged_jobs_are_failed_trials_and_scores_are_mean_normalized(fake_stu
     assert {t.state for t in study.trials} == {TrialState.FAIL, TrialState.COMPLETE}  # TPE's seed 0 draws both
 
 
+@pytest.mark.slow  # the 8-trial fake study (its fixture) takes over ~5 s
 def test_the_export_is_a_method_option_that_composes(fake_study, tmp_path):
     study, tuning = fake_study
     tuned, summary = export(study, tuning.tune.storage, conf_root=tmp_path / "conf", report_dir=tmp_path / "report")

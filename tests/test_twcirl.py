@@ -55,6 +55,7 @@ def _method(**overrides) -> TwCirl:
     return TwCirl(dataclasses.replace(compose_run("method=twcirl").method, **overrides), context)
 
 
+@pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
 def test_labels_come_from_is_success():
     method = _method(updates_per_round=300)
     weights = time_weights(10, method.config.alpha)
