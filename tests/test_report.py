@@ -17,7 +17,7 @@ import pytest
 from conftest import REPO
 from omegaconf import OmegaConf
 
-from irlbench.report import ReportError, build_report, plots
+from irlbench.report import ReportError, build_report, curve_panels, plots
 from irlbench.report.build import markdown_table
 from irlbench.report.hydra_callback import BuildReport
 from irlbench.report.plots import mean_std_over_seeds
@@ -144,7 +144,7 @@ def test_every_std_over_seeds_is_the_sample_std():
 @pytest.mark.parametrize("success", [[0.0, 0.75], [np.nan, np.nan]], ids=["reports success", "no success"])
 def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_path, monkeypatch, success):
     figures = []
-    monkeypatch.setattr(plots, "save_figure", lambda fig, stem: figures.append(fig))
+    monkeypatch.setattr(curve_panels, "save_figure", lambda fig, stem: figures.append(fig))
     curves = pd.DataFrame(
         {
             "method": "texb",
@@ -156,13 +156,16 @@ def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_pat
     )
     jobs = pd.DataFrame(
         {
+            "method": ["texb"],
+            "algorithm": ["texb"],
+            "source": [None],
             "expert_return_mean": [-6.5],
             "random_return_mean": [-21.0],
             "expert_success_rate": [0.95],
             "random_success_rate": [0.05],
         }
     )
-    plots.plot_learning_curves(curves, jobs, "env", tmp_path / "curves")
+    curve_panels.plot_curve_panels(curves, jobs, "env", tmp_path / "curves")
     axes = figures[0].axes
     assert [ax.get_ylabel() for ax in axes] == (
         ["true episode return", "success rate"] if np.isfinite(success[0]) else ["true episode return"]
@@ -172,19 +175,6 @@ def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_pat
     if len(axes) == 2:
         assert list(axes[1].lines[0].get_ydata()) == [0.0, 0.75]
         assert [line.get_ydata()[0] for line in axes[1].lines[1:]] == [0.95, 0.05]  # expert, random success
-
-
-def test_the_learning_curves_figure_grows_with_its_legend_so_the_panels_keep_their_height(tmp_path, monkeypatch):
-    figures = []
-    monkeypatch.setattr(plots, "save_figure", lambda fig, stem: figures.append(fig))
-    jobs = pd.DataFrame({"expert_return_mean": [-6.5], "random_return_mean": [-21.0]})
-    for methods in (["texb", "gail"], [f"texb[alpha=0.{i}]" for i in range(1, 8)], ["texb[" + "x" * 40 + "]"]):
-        curves = pd.DataFrame(
-            {"method": np.repeat(methods, 2), "path": np.repeat(methods, 2), "timesteps": [0, 100] * len(methods)}
-        ).assign(eval_return_mean=-10.0, eval_success_rate=np.nan)
-        plots.plot_learning_curves(curves, jobs, "env", tmp_path / "curves")
-    # one return panel each; legend rows of 0.2 in: 4 labels two a row, 9 two a row, 3 of > 40 characters one a row
-    assert [round(fig.get_size_inches()[1], 2) for fig in figures] == [3.8, 4.4, 4.0]
 
 
 def test_the_summary_names_the_methods_that_end_at_the_untrained_level():

@@ -109,10 +109,10 @@ def test_references_are_labelled_and_never_ranked_as_learned(tmp_path):
         make_job(tmp_path / "t" / f"o{seed}", "transfer", 100 + seed, [-100.0, 0.0 - seed], source=source)
     tables = compute_tables(load_records([jobs, tmp_path / "t"]), reps=500)
     lines = summary_lines(tables)
-    best = next(line for line in lines if "highest IQM normalized score among learned-reward" in line)
-    assert "texb's" in best and "oracle" not in best
-    clear = next(line for line in lines if line.startswith("Clearly above random"))
-    assert "oracle (reference)" in clear and "transfer[oracle] (reference)" in clear
+    ranking = next(line for line in lines if line.startswith("Ranking at the defaults"))
+    learned, references = ranking.split("; references ")
+    assert "on pendulum: texb " in learned and "oracle" not in learned
+    assert sorted(part.split(" ")[0] for part in references.split("], ")) == ["oracle", "transfer[oracle]"]
     poi = tables.probability_of_improvement.set_index("over")
     assert poi.loc["transfer[oracle]", "over_is_reference"] and not poi.loc["gail", "over_is_reference"]
 
@@ -127,10 +127,9 @@ def test_the_oracles_transfer_in_a_shifted_env_is_that_shifts_reference(tmp_path
             shifted = replace(summary, overrides=[*summary.overrides, "env.kwargs.m=1.2"])
             shifted.save(job)
     lines = summary_lines(compute_tables(load_records([jobs, tmp_path / "t"]), reps=500))
-    oracle = next(line for line in lines if line.startswith("Transfer on pendulum, transfer[oracle][env.kwargs.m=1.2]"))
-    assert "(the reference: PPO on the true state reward)" in oracle
-    texb = next(line for line in lines if line.startswith("Transfer on pendulum, transfer[texb][env.kwargs.m=1.2]"))
-    assert "reference" not in texb
+    transfers = next(line for line in lines if line.startswith("Reward transfer"))
+    assert "transfer[oracle][env.kwargs.m=1.2] (reference)" in transfers
+    assert "transfer[texb][env.kwargs.m=1.2]" in transfers and "transfer[texb][env.kwargs.m=1.2] (" not in transfers
 
 
 def test_references_are_the_oracle_and_its_transfer_in_every_variant_and_protocol():

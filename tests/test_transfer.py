@@ -15,7 +15,7 @@ import torch
 import yaml
 
 from irlbench.errors import ConfigError
-from irlbench.report import build_report, plots
+from irlbench.report import build_report, curve_panels
 from irlbench.summary import JobSummary
 from tests.conftest import REPO
 from tests.helpers import compose_run, standalone_reward
@@ -193,13 +193,13 @@ def test_an_unreadable_source_summary_is_a_one_line_config_error(tmp_path):
 @pytest.mark.slow
 def test_report_section_labels_transfers_by_source_method(sweeps, tmp_path, monkeypatch):
     sweep, out = sweeps
-    drawn, draw = {}, plots.plot_learning_curves
+    drawn, draw = {}, curve_panels.plot_curve_panels
 
-    def recording(curves, jobs, env, stem):
+    def recording(curves, jobs, env, stem, faint=None):
         drawn[stem.name] = set(curves["method"])
-        return draw(curves, jobs, env, stem)
+        return draw(curves, jobs, env, stem, faint)
 
-    monkeypatch.setattr(plots, "plot_learning_curves", recording)
+    monkeypatch.setattr(curve_panels, "plot_curve_panels", recording)
     report = build_report([sweep, out], tmp_path / "report", reps=200).read_text()
     assert drawn == {  # section 2's figure shows the trained jobs, section 6's the transfers
         "learning_curves_pendulum": {"oracle", "texb"},
@@ -213,7 +213,8 @@ def test_report_section_labels_transfers_by_source_method(sweeps, tmp_path, monk
     assert (table["n_source_runs"] == 1).all() and table["learning_iqm_normalized_score"].notna().all()
     jobs = pd.read_csv(tmp_path / "report" / "jobs.csv")
     assert sorted(jobs["method"]) == ["oracle", "texb", "transfer[oracle]", "transfer[texb]"]
-    assert "Transfer on pendulum, transfer[texb]" in report[: report.index("## 1.")]  # in the generated summary
+    summary = report[report.index("## Summary") : report.index("## 1.")]
+    assert "no verdict (fewer than 3 runs): transfer[oracle] (reference), transfer[texb]." in summary
     without = build_report([sweep], tmp_path / "plain", reps=200).read_text()
     assert "_(no transfer jobs among the input folders)_" in without
 

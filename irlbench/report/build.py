@@ -24,8 +24,11 @@ from irlbench.errors import InputError
 from irlbench.evaluation import PROTOCOL_VERSION
 from irlbench.report import (
     claims,
+    curve_panels,
     curve_stats,
     env_variants,
+    headline,
+    headline_plots,
     intervals,
     pictures,
     plots,
@@ -37,7 +40,6 @@ from irlbench.report import (
 )
 from irlbench.report.collect import (
     REFERENCE_LABELS,
-    REFERENCE_METHOD,
     TRANSFER_REFERENCE,
     curves_table,
     is_reference,
@@ -77,6 +79,9 @@ class Tables:
     robustness: pd.DataFrame  # per env, label, perturbation and level: IQM score with CI (robustness.robustness_table)
     env_variants: pd.DataFrame  # trained in a changed env vs nominal, same seeds (env_variants.variant_table)
     target: str  # the method whose probability of improvement over the others is reported
+    headline_labels: dict[str, list[str]]  # per env: the defaults set and the references (headline.headline_labels)
+    improvement_matrix: pd.DataFrame  # P(row > column) over headline_labels (stats.probability_of_improvement_matrix)
+    headline: pd.DataFrame | None = None  # the first screen's table (headline.headline_table), from the tables above
 
     @property
     def problems(self) -> pd.DataFrame:
@@ -102,7 +107,8 @@ def compute_tables(
     per_job_curves = curve_stats.per_job_curve_stats(curves_table(finished), ok)
     aggregate = stats.aggregate_iqm(ok, reps)
     robustness_scores = robustness.robustness_scores(finished)
-    return Tables(
+    headline_labels = headline.headline_labels(ok, aggregate)
+    tables = Tables(
         records=records,
         jobs=jobs,
         final_performance=stats.final_performance(ok),
@@ -119,7 +125,11 @@ def compute_tables(
         robustness=robustness.robustness_table(robustness_scores, reps),
         env_variants=env_variants.variant_table(ok, reps),
         target=target,
+        headline_labels=headline_labels,
+        improvement_matrix=stats.probability_of_improvement_matrix(ok, headline_labels, reps),
     )
+    tables.headline = headline.headline_table(ok, aggregate, tables.transfer, tables.robustness, tables.claims, reps)
+    return tables
 
 
 # -- generated summary ---------------------------------------------------------------------------
@@ -154,70 +164,6 @@ def _untrained_level(env: str, aggregate: pd.DataFrame, curve_table: pd.DataFram
     if stuck:
         return [line + f"final IQM at or below {high:.2f}: {_names(stuck)}."]
     return [line + "every learned-reward method's final IQM is above it."]
-
-
-def _env_summary(env: str, aggregate: pd.DataFrame) -> list[str]:
-    rows = aggregate[aggregate["env"] == env]
-    where = "over all envs" if env == stats.ALL_ENVS else f"on {env}"
-    learning = _learning(rows["method"])
-    learned = rows[learning].sort_values("iqm_normalized_score", ascending=False)
-    lines = []
-    if len(learned):
-        best = learned.iloc[0]
-        line = (
-            f"{where.capitalize()}, the highest IQM normalized score among learned-reward methods is {best.method}'s "
-            f"({best.iqm_normalized_score:.2f}, 95% CI {_ci(best)}, n={best.n_runs})"
-        )
-        if len(learned) > 1:
-            second = learned.iloc[1]
-            overlap = best.ci_low <= second.ci_high
-            comparison = (
-                f"{stats.TOO_FEW_RUNS} (fewer than {stats.MIN_INTERVAL_RUNS}) to compare intervals with"
-                if min(best.n_runs, second.n_runs) < stats.MIN_INTERVAL_RUNS
-                else f"its CI {'overlaps' if overlap else 'does not overlap'} that of"
-            )
-            line += (
-                f"; {comparison} the runner-up "
-                f"{second.method} ({second.iqm_normalized_score:.2f}, CI {_ci(second)}, n={second.n_runs})"
-            )
-        lines.append(line + ".")
-    for ref in rows[rows["method"] == REFERENCE_METHOD].itertuples():
-        lines.append(
-            f"The reference oracle (PPO on the true reward) reaches {ref.iqm_normalized_score:.2f} "
-            f"(CI {_ci(ref)}, n={ref.n_runs}) {where}."
-        )
-    enough = rows[rows["n_runs"] >= stats.MIN_RUNS]
-    clear = enough[enough["ci_low"] > 0]["method"].tolist()
-    unclear = enough[enough["ci_low"] <= 0]["method"].tolist()
-    too_few = rows[rows["n_runs"] < stats.MIN_RUNS]["method"].tolist()
-    if clear:
-        lines.append(f"Clearly above random {where} (CI lower bound > 0): {_names(clear)}.")
-    if unclear:
-        lines.append(f"Not clearly above random {where} (CI reaches 0 or below): {_names(unclear)}.")
-    if too_few:
-        lines.append(f"No verdict {where} for {_names(too_few)}: fewer than {stats.MIN_RUNS} runs.")
-    return lines
-
-
-def _improvement_summary(poi: pd.DataFrame) -> list[str]:
-    lines = []
-    for row in poi.itertuples():
-        verdict = (
-            f"no verdict (fewer than {stats.MIN_RUNS} runs)"
-            if min(row.n_runs, row.n_runs_over) < stats.MIN_RUNS
-            else "likely better"
-            if row.ci_low > 0.5
-            else "likely worse"
-            if row.ci_high < 0.5
-            else "inconclusive (CI contains 0.5)"
-        )
-        reference = ", the reference" if row.over_is_reference else ""
-        where = "over all envs" if row.env == stats.ALL_ENVS else f"on {row.env}"
-        lines.append(
-            f"P({row.method} > {row.over}) {where} = {row.probability_of_improvement:.2f}, "
-            f"CI {_ci(row)} (n={row.n_runs} vs {row.n_runs_over}{reference}): {verdict}."
-        )
-    return lines
 
 
 def _recovery_summary(reward_recovery: pd.DataFrame) -> list[str]:
@@ -282,23 +228,26 @@ def _data_warnings(jobs: pd.DataFrame) -> list[str]:
     return lines
 
 
+def _one_bullet(lines: list[str]) -> list[str]:
+    return [" ".join(lines)] if lines else []
+
+
 def summary_lines(tables: Tables) -> list[str]:
-    """The text summary, produced from the tables (no hand-written claims)."""
+    """The text summary, produced from the tables (no hand-written claims): one bullet per kind of statement,
+    every env and label inside it, so there are never more than ``headline.MAX_BULLETS``."""
     jobs, problems = tables.jobs, tables.problems
     counts = jobs["status"].value_counts()
     lines = [f"{len(jobs)} jobs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "diverged", "failed")) + "."]
-    for env in sorted(tables.aggregate["env"].unique(), key=lambda e: (e == stats.ALL_ENVS, e)):
-        lines += _env_summary(env, tables.aggregate) + _untrained_level(env, tables.aggregate, tables.curve_stats)
-    lines += _improvement_summary(tables.probability_of_improvement)
-    if tables.probability_of_improvement.empty:
-        lines.append(f"No probability of improvement: it needs finished jobs of {tables.target} and of another method.")
-    lines += _recovery_summary(tables.reward_recovery)
-    lines += transfer.summary_lines(tables.transfer)
-    lines += env_variants.summary_lines(tables.env_variants)
-    for job in problems.itertuples():
-        error = " ".join(str(job.error).split())  # one bullet per job, even for a multi-line traceback
-        lines.append(f"{job.status.capitalize()}: {job.method} on {job.env}, seed {job.seed}: {error}")
-    return lines + _data_warnings(jobs)
+    lines += headline.summary_bullets(tables.aggregate, tables.improvement_matrix, tables.headline_labels)
+    envs = sorted(tables.headline_labels)
+    lines += _one_bullet([line for env in envs for line in _untrained_level(env, tables.aggregate, tables.curve_stats)])
+    lines += _one_bullet(_recovery_summary(tables.reward_recovery))
+    lines += headline.transfer_bullet(tables.transfer)
+    lines += _one_bullet(env_variants.summary_lines(tables.env_variants))
+    if len(problems):
+        shown = [f"{j.method} on {j.env}, seed {j.seed} ({j.status})" for j in problems.itertuples()]
+        lines.append(f"{len(problems)} jobs did not finish (errors in section 1): {', '.join(shown)}.")
+    return lines + _one_bullet(_data_warnings(jobs))
 
 
 # -- markdown --------------------------------------------------------------------------------------
@@ -493,6 +442,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         "claims": None if tables.claims.empty else markdown_table(_claims_view(tables.claims)),
         "robustness": None if tables.robustness.empty else markdown_table(robustness.wide_view(tables.robustness)),
         "env_variants": None if tables.env_variants.empty else markdown_table(_env_variants_view(tables.env_variants)),
+        "headline": markdown_table(headline.headline_view(tables.headline)),
     }
     return TEMPLATES.get_template("report.md.j2").render(
         title=title,
@@ -549,7 +499,8 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     trained = [r for r in finished if r.source is None]  # transfer jobs: section 6's figure of their own
     figures["curves"] = _plot_curves(trained, tables.jobs, figure_dir, "learning_curves")
     transfers = [r for r in finished if r.source is not None]
-    figures["transfer_curves"] = _plot_curves(transfers, tables.jobs, figure_dir, "transfer_learning_curves")
+    figures["transfer_curves"] = _plot_curves(transfers, tables.jobs, figure_dir, "transfer_learning_curves", trained)
+    figures.update(_write_first_screen(tables, staging, figure_dir))
     for env in sorted({r.summary.env for r in tables.landscape_jobs}):
         panels = [r for r in tables.landscape_jobs if r.summary.env == env]
         plots.plot_reward_landscapes(env, panels, figure_dir / f"reward_landscapes_{env}")
@@ -560,15 +511,36 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
     (staging / "report.md").write_text(render_markdown(tables, title, sweep_dirs, command, figures))
 
 
-def _plot_curves(records: list[JobRecord], jobs: pd.DataFrame, figure_dir: Path, prefix: str) -> dict[str, str]:
-    """Per env of ``records``: their learning curves as ``figures/<prefix>_<env>.png``; env -> that path.
-    ``jobs``: the jobs table, for the records' reference levels."""
+def _plot_curves(
+    records: list[JobRecord], jobs: pd.DataFrame, figure_dir: Path, prefix: str, defaults: list[JobRecord] | None = None
+) -> dict[str, str]:
+    """Per env of ``records``: their learning curves, a panel per variant set (``curve_panels``), as
+    ``figures/<prefix>_<env>.png``; env -> that path. ``jobs``: the jobs table, for the records' labels and
+    reference levels; ``defaults``: the jobs whose curves the panels draw faintly (default: ``records``)."""
     paths = {}
-    shown = jobs[jobs["path"].isin({readable(r.path) for r in records})]
+    shown = jobs[jobs["path"].isin({readable(r.path) for r in records + (defaults or [])})]
+    faint = curves_table(records if defaults is None else defaults)
     for env, env_curves in curves_table(records).groupby("env", sort=True):
-        plots.plot_learning_curves(env_curves, shown[shown["env"] == env], env, figure_dir / f"{prefix}_{env}")
+        stem = figure_dir / f"{prefix}_{env}"
+        curve_panels.plot_curve_panels(env_curves, shown[shown["env"] == env], env, stem, faint[faint["env"] == env])
         paths[env] = f"figures/{prefix}_{env}.png"
     return paths
+
+
+def _write_first_screen(tables: Tables, staging: Path, figure_dir: Path) -> dict:
+    """headline.csv, probability_of_improvement_matrix.csv and, per env, the headline and matrix figures."""
+    tables.headline.to_csv(staging / "headline.csv", index=False)
+    tables.improvement_matrix.to_csv(staging / "probability_of_improvement_matrix.csv", index=False)
+    success = headline.success_intervals(ok_jobs(tables.jobs))
+    figures = {"headline": {}, "improvement_matrix": {}}
+    for env, labels in tables.headline_labels.items():
+        scores = tables.aggregate[tables.aggregate["env"] == env].set_index("method").loc[labels].reset_index()
+        headline_plots.plot_headline(env, scores, success[success["env"] == env], figure_dir / f"headline_{env}")
+        figures["headline"][env] = f"figures/headline_{env}.png"
+        matrix = tables.improvement_matrix[tables.improvement_matrix["env"] == env]
+        headline_plots.plot_improvement_matrix(env, matrix, labels, figure_dir / f"improvement_matrix_{env}")
+        figures["improvement_matrix"][env] = f"figures/improvement_matrix_{env}.png"
+    return figures
 
 
 def _check_replaceable(out_dir: Path) -> None:

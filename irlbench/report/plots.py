@@ -8,7 +8,6 @@ never pyplot: no GUI backend, no global figure state inside a Hydra process.
 from __future__ import annotations
 
 import io
-import math
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +18,6 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter
 from PIL import Image
 
 from irlbench.envs import ENVS, Landscape
@@ -116,67 +114,6 @@ def measured_metrics(curves: pd.DataFrame) -> list[CurveMetric]:
     """The panels these curves have values for: the return always, the success rate where the env reports
     ``info["is_success"]`` (Pendulum does not: its column is all NaN)."""
     return [m for m in CURVE_METRICS if m.column in curves and np.isfinite(curves[m.column].to_numpy(float)).any()]
-
-
-LEGEND_TWO_COLUMN_CHARS = 40  # longer labels than this do not fit two to a row of a 6.2-inch figure
-PANEL_HEIGHT_IN = 3.4
-LEGEND_ROW_IN = 0.2  # one row of the "small" legend font: the figure grows by it, so panels keep their height
-
-
-def plot_learning_curves(curves: pd.DataFrame, jobs: pd.DataFrame, env: str, stem: Path) -> list[Path]:
-    """One panel per ``measured_metrics`` vs timesteps (mean +- std over seeds; no band where one seed), oracle
-    dashed black, the mean expert and random levels of ``jobs`` (the curves' jobs)."""
-    metrics = measured_metrics(curves)
-    colors = method_colors(list(curves["method"].unique()))
-    with paper_style():
-        fig = Figure(figsize=(6.2, PANEL_HEIGHT_IN * len(metrics)), layout="constrained")
-        axes = fig.subplots(len(metrics), 1, sharex=True, squeeze=False)[:, 0]
-        for ax, metric in zip(axes, metrics):
-            _draw_curves(
-                ax,
-                mean_std_over_seeds(curves, metric.column),
-                colors,
-                jobs[metric.expert_level].mean(),
-                jobs[metric.random_level].mean(),
-            )
-            ax.set(ylabel=metric.label, title=env if ax is axes[0] else None)
-        axes[-1].set(xlabel="environment steps")
-        axes[-1].xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
-        # below the panels, outside: the curves stay visible and the panels keep the figure's width
-        handles, labels = axes[0].get_legend_handles_labels()
-        ncols = 1 if max(map(len, labels)) > LEGEND_TWO_COLUMN_CHARS else 2
-        fig.set_size_inches(6.2, PANEL_HEIGHT_IN * len(metrics) + LEGEND_ROW_IN * math.ceil(len(labels) / ncols))
-        fig.legend(handles, labels, fontsize="small", loc="outside lower center", ncols=ncols, frameon=False)
-        return save_figure(fig, stem)
-
-
-ENV_VARIANT_MARKERS = {"marker": "o", "ms": 3.5, "mfc": "white", "markevery": 0.1}
-
-
-def _draw_curves(ax, summary: pd.DataFrame, colors: dict, expert_level: float, random_level: float) -> None:
-    for method, rows in summary.groupby("method", sort=True):
-        reference = is_reference(method)
-        ax.plot(
-            rows["timesteps"],
-            rows["mean"],
-            color=colors[method],
-            ls="--" if reference else "-",
-            lw=1.6,
-            label=f"{method} (n={rows['n'].max()})",
-            # an env variant shares its base's colour and line: hollow markers tell them apart
-            **(ENV_VARIANT_MARKERS if split_env_variant(method)[1] else {}),
-        )
-        ax.fill_between(
-            rows["timesteps"],
-            rows["mean"] - rows["std"],
-            rows["mean"] + rows["std"],
-            color=colors[method],
-            alpha=0.1 if reference else 0.2,
-            lw=0,
-        )
-    for level, label, ls in ((expert_level, "expert", ":"), (random_level, "random", "-.")):
-        if np.isfinite(level):
-            ax.axhline(level, color="0.4", ls=ls, lw=1.2, label=label)
 
 
 def min_max(z: np.ndarray) -> np.ndarray:

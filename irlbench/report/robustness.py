@@ -15,6 +15,7 @@ IQM is not above 0 (no better than random) or where fewer than ``stats.MIN_RUNS`
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import pandas as pd
@@ -144,35 +145,58 @@ def level_name(perturbation: str, level: float) -> str:
     return f"{perturbation} {level:g}" if perturbation in NOISE_OPTIONS else f"{perturbation} x{level:g}"
 
 
+@dataclass(frozen=True)
+class HalfScore:
+    """One method's half-score result on one env (module docstring): ``lost`` names each direction's first level
+    at or below half the nominal IQM with its score, ``kept`` the directions without one; ``no_statement`` says
+    why there is none (then both are empty)."""
+
+    nominal_iqm: float
+    n_runs: int
+    lost: list[str]
+    kept: list[str]
+    no_statement: str | None = None
+
+
+def half_score(rows: pd.DataFrame) -> HalfScore | None:
+    """The half-score rule on one env's and method's rows of ``robustness_table``; None without a nominal row."""
+    nominal = rows[rows["perturbation"] == NOMINAL]
+    if nominal.empty:
+        return None
+    base = nominal.iloc[0]
+    if base.n_runs < stats.MIN_RUNS:
+        return HalfScore(base.iqm_score, base.n_runs, [], [], f"fewer than {stats.MIN_RUNS} runs")
+    if not base.iqm_score > 0:
+        return HalfScore(
+            base.iqm_score, base.n_runs, [], [], f"nominal IQM score {base.iqm_score:.2f}, not above random"
+        )
+    lost, kept = [], []
+    shifted = rows[rows["perturbation"] != NOMINAL]
+    for perturbation in sorted(shifted["perturbation"].unique(), key=perturbation_order):
+        by_level = shifted[shifted["perturbation"] == perturbation].set_index("level")["iqm_score"]
+        for direction, levels in directions(perturbation, by_level.index):
+            first = next((v for v in levels if by_level[v] <= HALF * base.iqm_score), None)
+            (kept if first is None else lost).append(
+                direction if first is None else f"{level_name(perturbation, first)} ({by_level[first]:.2f})"
+            )
+    return HalfScore(base.iqm_score, base.n_runs, lost, kept)
+
+
 def half_score_lines(table: pd.DataFrame) -> list[str]:
     """Per env and method, the levels where it loses half its nominal score (module docstring)."""
     lines = []
     for (env, method), rows in table.groupby(["env", "method"], sort=True):
-        nominal = rows[rows["perturbation"] == NOMINAL]
-        if nominal.empty:
+        result = half_score(rows)
+        if result is None:
             continue
-        base = nominal.iloc[0]
-        if base.n_runs < stats.MIN_RUNS:
-            lines.append(f"{_named(method)} on {env}: no statement (fewer than {stats.MIN_RUNS} runs).")
+        if result.no_statement:
+            lines.append(f"{_named(method)} on {env}: no statement ({result.no_statement}).")
             continue
-        if not base.iqm_score > 0:
-            lines.append(
-                f"{_named(method)} on {env}: no statement (nominal IQM score {base.iqm_score:.2f}, not above random)."
-            )
-            continue
-        lost, kept = [], []
-        shifted = rows[rows["perturbation"] != NOMINAL]
-        for perturbation in sorted(shifted["perturbation"].unique(), key=perturbation_order):
-            by_level = shifted[shifted["perturbation"] == perturbation].set_index("level")["iqm_score"]
-            for direction, levels in directions(perturbation, by_level.index):
-                first = next((v for v in levels if by_level[v] <= HALF * base.iqm_score), None)
-                (kept if first is None else lost).append(
-                    direction if first is None else f"{level_name(perturbation, first)} ({by_level[first]:.2f})"
-                )
+        lost, kept = result.lost, result.kept
         where = f"loses half at {', '.join(lost)}" if lost else "keeps more than half at every level of the grid"
         rest = f"; keeps more than half at {', '.join(kept)}" if lost and kept else ""
         lines.append(
-            f"{_named(method)} on {env} (nominal IQM score {base.iqm_score:.2f}, n={base.n_runs}): {where}{rest}."
+            f"{_named(method)} on {env} (nominal IQM score {result.nominal_iqm:.2f}, n={result.n_runs}): {where}{rest}."
         )
     return lines
 

@@ -180,3 +180,40 @@ def probability_of_improvement(ok: pd.DataFrame, target: str = TARGET_METHOD, re
             "ci_high",
         ],
     )
+
+
+def pair_improvement(x: np.ndarray, y: np.ndarray, reps: int = DRAWS):
+    """P(x > y) with its interval (``intervals.Interval``): ``x``, ``y`` from ``score_matrices``, [n_runs, n_envs]."""
+    return bootstrap_interval([*x.T, *y.T], improvement_of_resamples, reps)
+
+
+MATRIX_COLUMNS = ["env", "method", "over", "n_runs", "n_runs_over", "probability_of_improvement", "ci_low", "ci_high"]
+
+
+def probability_of_improvement_matrix(
+    ok: pd.DataFrame, labels: dict[str, list[str]], reps: int = DRAWS
+) -> pd.DataFrame:
+    """P(row > column) for every ordered pair of ``labels[env]`` present in ``ok`` (the diagonal included: 0.5),
+    per env, on normalized scores, with the bootstrap of ``probability_of_improvement`` (the same pair gives
+    the same numbers in both tables). Rows in the order of ``labels[env]``, then of ``over``."""
+    rows = []
+    for env in sorted(labels):
+        matrices = score_matrices(ok[ok["env"] == env], [env])
+        present = [label for label in labels[env] if label in matrices]
+        for method in present:
+            for over in present:
+                x, y = matrices[method], matrices[over]
+                interval = pair_improvement(x, y, reps)
+                rows.append(
+                    {
+                        "env": env,
+                        "method": method,
+                        "over": over,
+                        "n_runs": x.shape[0],
+                        "n_runs_over": y.shape[0],
+                        "probability_of_improvement": interval.point,
+                        "ci_low": interval.low,
+                        "ci_high": interval.high,
+                    }
+                )
+    return pd.DataFrame(rows, columns=MATRIX_COLUMNS)
