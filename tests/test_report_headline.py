@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from test_report_records import make_job
 
-from irlbench.report import curve_panels, headline, stats
+from irlbench.report import curve_panels, headline, headline_plots, stats
 from irlbench.report.build import compute_tables, summary_lines
 from irlbench.report.load import load_records
 from irlbench.robustness import NOMINAL
@@ -112,7 +112,8 @@ def test_the_improvement_matrix_has_one_half_on_its_diagonal_and_the_pairs_proba
 
 def test_the_summary_keeps_at_most_twelve_bullets_whatever_the_number_of_labels(tmp_path):
     finals = {"texb": [-10, -40, -25], "gail": [-50, -30, -80], "exbal": [-60, -20, -45], "oracle": [0, -3, -1]}
-    settings = [[]] + [[f"ppo.n_epochs={n}"] for n in range(2, 7)] + [["env.kwargs.m=1.2"], ["env.kwargs.m=1.3"]]
+    # one summary sentence per env-option set and per warning: each kind must still be one bullet
+    settings = [[]] + [[f"ppo.n_epochs={n}"] for n in range(2, 5)] + [[f"env.kwargs.m=1.{k}"] for k in range(1, 6)]
     for method, values in finals.items():
         for extra in settings:
             for seed, final in enumerate(values):
@@ -183,3 +184,23 @@ def test_the_curve_figure_draws_the_defaults_in_its_first_panel_and_each_variant
     assert [t.get_text() for t in axes[0].get_legend().get_texts()][:3] == ["gail (n=1)", "oracle (n=1)", "texb (n=1)"]
     assert next(t.get_text() for t in axes[3].get_legend().get_texts()) == "texb[tuned/e] (n=1)"
     assert len(axes[3].lines) == 2 + 2  # the faint texb, texb[tuned/e], the expert and random levels
+
+
+@pytest.mark.parametrize("with_success", [True, False], ids=["success", "no success"])
+def test_the_headline_figure_draws_the_success_rate_beside_the_score_only_where_the_env_has_one(
+    tmp_path, monkeypatch, with_success
+):
+    figures = []
+    monkeypatch.setattr(headline_plots, "save_figure", lambda fig, stem: figures.append(fig))
+    ok = _ok({k: SCORES[k] for k in ("texb", "gail", "oracle")})
+    if not with_success:
+        ok["final_success_rate"] = math.nan
+    aggregate = stats.aggregate_iqm(ok, REPS)
+    scores = aggregate.set_index("method").loc[headline.headline_labels(ok, aggregate)["e"]].reset_index()
+    headline_plots.plot_headline("e", scores, headline.success_intervals(ok, REPS), tmp_path / "headline")
+    axes = figures[0].axes
+    assert [t.get_text() for t in axes[0].get_yticklabels()] == ["gail (n=3)", "texb (n=3)", "oracle (n=3)"]
+    assert len(axes) == (2 if with_success else 1)
+    if with_success:  # texb's bar alone (gail and the oracle have no success rate), the middle row
+        bars = axes[1].patches
+        assert len(bars) == 1 and bars[0].get_y() == pytest.approx(1 - 0.3)
