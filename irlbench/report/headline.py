@@ -64,13 +64,16 @@ def _ranked(aggregate: pd.DataFrame, env: str, labels) -> pd.DataFrame:
 
 
 def headline_labels(ok: pd.DataFrame, aggregate: pd.DataFrame) -> dict[str, list[str]]:
-    """env -> the learned-reward labels of the defaults set (best IQM first), then the references present."""
+    """env -> the learned-reward labels of the defaults set (best IQM first), then the references, of those with an
+    IQM in ``aggregate``; an env without any is left out."""
     labels = {}
     for env, rows in ok.groupby("env", sort=True):
         defaults = _learned(rows)
         defaults = defaults[defaults["method"] == defaults["algorithm"]]["method"].unique()
-        references = [r for r in REFERENCE_LABELS if r in set(rows["method"])]
-        labels[env] = _ranked(aggregate, env, defaults)["method"].tolist() + references
+        scored = set(aggregate.loc[aggregate["env"] == env, "method"])  # labels with a normalized score
+        references = [r for r in REFERENCE_LABELS if r in scored]
+        if len(_ranked(aggregate, env, defaults)) or references:
+            labels[env] = _ranked(aggregate, env, defaults)["method"].tolist() + references
     return labels
 
 
