@@ -242,7 +242,7 @@ def summary_lines(tables: Tables) -> list[str]:
     envs = sorted(tables.headline_labels)
     lines += _one_bullet([line for env in envs for line in _untrained_level(env, tables.aggregate, tables.curve_stats)])
     lines += _one_bullet(_recovery_summary(tables.reward_recovery))
-    lines += headline.transfer_bullet(tables.transfer)
+    lines += transfer.summary_lines(tables.transfer)
     lines += _one_bullet(env_variants.summary_lines(tables.env_variants))
     if len(problems):
         shown = [f"{j.method} on {j.env}, seed {j.seed} ({j.status})" for j in problems.itertuples()]

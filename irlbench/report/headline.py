@@ -287,21 +287,3 @@ def _random_level(aggregate: pd.DataFrame) -> list[str]:
         names = ", ".join(f"{named(r.method)} on {r.env}" for r in few.itertuples())
         line += f" No verdict for {names}: fewer than {stats.MIN_RUNS} runs."
     return [line]
-
-
-def transfer_bullet(table: pd.DataFrame) -> list[str]:
-    """The transfer table in one bullet: which rewards transfer, which do not, which fall below their score while
-    learning (``transfer``'s verdict rule)."""
-    if table.empty:
-        return ["No reward-transfer jobs (python -m irlbench.transfer <sweep>): no statement on reward transfer."]
-    parts = []
-    for env, rows in table.groupby("env", sort=True):
-        kinds = [
-            ("rewards that transfer", rows["verdict"] == "transfers"),
-            ("do not transfer", rows["verdict"] == "does not transfer"),
-            ("below the score while learning", rows["versus_learning"].str.startswith("below")),
-            (f"no verdict (fewer than {stats.MIN_RUNS} runs)", rows["verdict"].str.startswith("no verdict")),
-        ]
-        said = [f"{name}: {', '.join(map(named, rows.loc[which, 'method']))}" for name, which in kinds if which.any()]
-        parts.append(f"on {env}: {'; '.join(said)}")
-    return [f"Reward transfer (fresh agents on the frozen reward, section 6) {'; '.join(parts)}."]

@@ -17,7 +17,7 @@ import pandas as pd
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.report import stats
-from irlbench.report.collect import JOB_COLUMNS, is_reference, job_row, named
+from irlbench.report.collect import JOB_COLUMNS, job_row, named
 from irlbench.report.load import source_records
 
 if TYPE_CHECKING:
@@ -88,30 +88,18 @@ def transfer_table(ok: pd.DataFrame, sources: pd.DataFrame, reps: int = stats.DR
 
 
 def summary_lines(table: pd.DataFrame) -> list[str]:
-    """The transfer part of the generated summary."""
+    """The transfer part of the generated summary, one bullet: which rewards transfer, which do not, which fall below
+    their score while learning (the module's verdict rule)."""
     if table.empty:
         return ["No reward-transfer jobs (python -m irlbench.transfer <sweep>): no statement on reward transfer."]
-    lines = []
+    parts = []
     for env, rows in table.groupby("env", sort=True):
-        where = "over all envs" if env == stats.ALL_ENVS else f"on {env}"
-        for row in rows.itertuples():
-            learning = (
-                ""
-                if pd.isna(row.learning_iqm_normalized_score)
-                else f"; while learning {row.learning_iqm_normalized_score:.2f} "
-                f"[{row.learning_ci_low:.2f}, {row.learning_ci_high:.2f}] (n={row.n_source_runs})"
-            )
-            reference = " (the reference: PPO on the true state reward)" if is_reference(row.method) else ""
-            lines.append(
-                f"Transfer {where}, {row.method}{reference}: IQM normalized score "
-                f"{row.iqm_normalized_score:.2f}, CI [{row.ci_low:.2f}, {row.ci_high:.2f}] (n={row.n_runs})"
-                f"{learning}: {row.verdict}; {row.versus_learning}."
-            )
-        for name, verdict_text in (("Transfer", "transfers"), ("Do not transfer", "does not transfer")):
-            methods = rows.loc[rows["verdict"] == verdict_text, "method"].tolist()
-            if methods:
-                lines.append(
-                    f"{name} {where} (transfer CI lower bound {'>' if name == 'Transfer' else '<='} 0): "
-                    f"{', '.join(map(named, methods))}."
-                )
-    return lines
+        kinds = [
+            ("rewards that transfer", rows["verdict"] == "transfers"),
+            ("do not transfer", rows["verdict"] == "does not transfer"),
+            ("below the score while learning", rows["versus_learning"].str.startswith("below")),
+            (f"no verdict (fewer than {stats.MIN_RUNS} runs)", rows["verdict"].str.startswith("no verdict")),
+        ]
+        said = [f"{name}: {', '.join(map(named, rows.loc[which, 'method']))}" for name, which in kinds if which.any()]
+        parts.append(f"{'over all envs' if env == stats.ALL_ENVS else f'on {env}'}: {'; '.join(said)}")
+    return [f"Reward transfer (fresh agents on the frozen reward, section 6) {'; '.join(parts)}."]
