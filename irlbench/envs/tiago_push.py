@@ -61,6 +61,7 @@ from irlbench.envs.tiago_push_features import CUBE, GOAL, OBSERVATION_NAMES, TIP
 from irlbench.envs.tiago_scene import (
     CONTROL_DT,
     ArmDynamics,
+    TaskExports,
     TiagoArmEnv,
     compile_scene,
     ee_site_quat,
@@ -558,4 +559,15 @@ PUSH_COVERAGE_DESCRIPTION = (
     f"tip minus the tool's offset, rotation vector within +-{COVERAGE_ROTVEC:g} rad), cube anywhere in the "
     f"region widened by {APPROACH_MARGIN:g} m with any yaw, goal in the region, tool and cube speeds up to "
     "0.25 m/s per axis"
+)
+
+TASK = TaskExports(
+    env=TiagoPushEnv,
+    expert=TiagoPushExpert,
+    observation_spread=OBSERVATION_SPREAD,
+    option_rules=OPTION_RULES,
+    state_reward=push_state_reward,
+    coverage_states=push_coverage_states,
+    coverage_description=PUSH_COVERAGE_DESCRIPTION,
+    check_options=check_options,
 )

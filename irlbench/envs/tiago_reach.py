@@ -49,6 +49,7 @@ from irlbench.envs.tiago_scene import (  # noqa: F401
     ARM_JOINTS,
     CONTROL_DT,
     ArmDynamics,
+    TaskExports,
     TiagoArmEnv,
     TiagoModelUnavailableError,
     compile_scene,
@@ -358,3 +359,13 @@ def _coverage_description() -> str:
 
 
 TIAGO_COVERAGE_DESCRIPTION = _coverage_description()
+
+TASK = TaskExports(
+    env=TiagoReachEnv,
+    expert=TiagoReachExpert,
+    observation_spread=OBSERVATION_SPREAD,
+    option_rules=OPTION_RULES,
+    state_reward=tiago_state_reward,
+    coverage_states=tiago_coverage_states,
+    coverage_description=TIAGO_COVERAGE_DESCRIPTION,
+)

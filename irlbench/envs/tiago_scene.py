@@ -17,6 +17,7 @@ Torso, head, left arm and grippers hold a fixed nominal configuration.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import daqp
@@ -84,6 +85,20 @@ def compile_scene(spec: mujoco.MjSpec, filter_held_contacts: bool = True, task_b
         task = np.isin(model.geom_bodyid, [model.body(name).id for name in task_bodies])
         _filter_held_contacts(model, ~task)
     return model
+
+
+@dataclass(frozen=True)
+class TaskExports:
+    """What a TIAGo++ task module gives the registry (``irlbench.envs.TiagoTaskInfo``), as its ``TASK``."""
+
+    env: type  # the gymnasium env class; its kwargs are the task's env options
+    expert: type  # the scripted expert, with ``for_env(unwrapped_env)``
+    observation_spread: np.ndarray  # each dimension's spread over expert states (the noise wrappers' unit)
+    option_rules: dict  # env option -> (rule, check)
+    state_reward: Callable  # torch [B, obs_dim] -> [B]
+    coverage_states: Callable  # (n, rng) -> float32 [m, obs_dim]
+    coverage_description: str
+    check_options: Callable | None = None  # (kwargs, rules) -> None, where options constrain each other
 
 
 @dataclass(frozen=True)
