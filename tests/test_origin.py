@@ -84,7 +84,8 @@ def test_an_interrupted_job_is_counted_and_listed_among_the_problems(tmp_path):
     assert tables.problems["status"].tolist() == ["interrupted"]
     lines = summary_lines(tables)
     assert lines[0] == "2 jobs: 1 ok, 0 diverged, 0 failed, 1 interrupted."
-    assert "Interrupted: texb on pendulum, seed 1: SIGTERM received at 2048 env steps" in lines
+    assert "1 job did not finish (errors in section 1): texb on pendulum, seed 1 (interrupted)." in lines
+    assert tables.problems["error"].tolist() == ["SIGTERM received at 2048 env steps"]  # section 1's table
     assert tables.final_performance["n"].tolist() == [1]  # not ok: in no statistic
 
 

@@ -250,7 +250,8 @@ def summary_lines(tables: Tables) -> list[str]:
     lines += _one_bullet(env_variants.summary_lines(tables.env_variants))
     if len(problems):
         shown = [f"{j.method} on {j.env}, seed {j.seed} ({j.status})" for j in problems.itertuples()]
-        lines.append(f"{len(problems)} jobs did not finish (errors in section 1): {', '.join(shown)}.")
+        jobs_word = "job" if len(problems) == 1 else "jobs"
+        lines.append(f"{len(problems)} {jobs_word} did not finish (errors in section 1): {', '.join(shown)}.")
     warnings = _data_warnings(jobs) + provenance.rerecorded_demonstrations(tables.records)
     return lines + _one_bullet([*warnings, provenance.provenance_line(tables.provenance)])
 
