@@ -15,7 +15,7 @@ import pytest
 from irlbench.config import MAX_DEMO_TRAJECTORIES
 from irlbench.demos import Demonstrations
 from irlbench.envs import ENVS
-from irlbench.errors import ConfigError, DemonstrationsError, RenderUnavailableError
+from irlbench.errors import ConfigError, DemonstrationsError, InputError, RenderUnavailableError
 from irlbench.run import main as run_main
 from irlbench.run import run_hydra_main
 from irlbench.tune.__main__ import main as tune_main
@@ -167,6 +167,15 @@ def test_an_unknown_report_target_names_the_jobs_labels_closest_first(pendulum_s
         "irlbench.report: --target texbb: no job of that label; the jobs' labels, closest first: texb, oracle"
     )
     assert not (tmp_path / "r").exists()
+
+
+def test_without_a_target_a_sweep_without_texb_is_no_error(pendulum_sweep):
+    from irlbench.report.__main__ import check_jobs
+
+    shutil.rmtree(pendulum_sweep / "texb")  # the oracle alone, as a long-budget sweep may be
+    check_jobs([pendulum_sweep], None)  # the default target is not required
+    with pytest.raises(InputError, match="--target texb: no job of that label"):
+        check_jobs([pendulum_sweep], "texb")  # a target given is
 
 
 def test_an_unwritable_report_folder_is_refused_before_loading(pendulum_sweep, capsys):

@@ -31,16 +31,17 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     parser.add_argument(
         "--target",
-        default=TARGET_METHOD,
-        help="method (or ablation variant, e.g. 'exbal[discount=reverse]') compared to the others",
+        help=f"method (or ablation variant, e.g. 'exbal[discount=reverse]') compared to the others (default: "
+        f"{TARGET_METHOD}, where the jobs have it)",
     )
     return parser.parse_args(argv)
 
 
-def check_jobs(sweep_dirs: list[Path], target: str) -> None:
+def check_jobs(sweep_dirs: list[Path], target: str | None) -> None:
     """Before any loading or drawing, from the jobs' summary.json alone: every job's env is a known env, and
-    ``target`` is the label of a job (the labels ``irlbench.report.load.load_record`` gives, with or
-    without the protocol suffix of older jobs)."""
+    a ``target`` given is the label of a job (the labels ``irlbench.report.load.load_record`` gives, with or
+    without the protocol suffix of older jobs). Without one, the default target may be absent (a sweep
+    without TEXB): the report then states no probability of improvement."""
     labels = set()
     for job_dir in find_job_dirs([d for d in sweep_dirs if d.is_dir()]):
         summary = JobSummary.load(job_dir)
@@ -53,7 +54,7 @@ def check_jobs(sweep_dirs: list[Path], target: str) -> None:
             labels.add(variant_label(summary.method, summary.overrides))
         else:
             labels.add(transfer_label(source_variant(source), summary.overrides))
-    if labels and PROTOCOL_SUFFIX.sub("", target) not in labels:
+    if target is not None and labels and PROTOCOL_SUFFIX.sub("", target) not in labels:
         raise InputError(
             f"--target {target}: no job of that label; the jobs' labels, closest first: "
             + ", ".join(closest_first(target, labels))
@@ -77,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         check_writable(out)
         check_jobs(args.sweep_dirs, args.target)
-        report = build_report(args.sweep_dirs, out, name, args.reps, args.target)
+        report = build_report(args.sweep_dirs, out, name, args.reps, args.target or TARGET_METHOD)
     except InputError as exc:  # ReportError, an unreadable summary.json, a claims file off the schema
         print(f"irlbench.report: {exc}", file=sys.stderr)
         return 2
