@@ -212,11 +212,11 @@ def _data_warnings(jobs: pd.DataFrame) -> list[str]:
         )
     stale = provenance.stale_revisions([str(rev) for rev in jobs["git_revision"]])
     if stale:
-        shown = ", ".join(rev[:7] for rev in stale)
+        shown = ", ".join(dict.fromkeys(rev[:7] for rev in stale))  # a revision once, dirty or not
         lines.append(
             f"Warning: jobs of revisions {shown} ran on training and evaluation code that has changed since "
-            f"(`git diff {stale[0][:7]} -- {shlex.join(provenance.RESULT_CODE)}`): this irlbench would not give "
-            "their numbers; rerun the sweep to compare with it."
+            f"(`git diff {stale[0][:7]} -- {shlex.join(provenance.RESULT_CODE)}`): whether this irlbench gives "
+            "their numbers is not checked; rerun the sweep to compare with it."
         )
     if jobs["protocol_version"].nunique() > 1:
         lines.append(
