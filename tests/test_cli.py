@@ -172,7 +172,9 @@ def test_saved_policy_reproduces_the_final_evaluation(cli):
             obs, reward, terminated, truncated, _ = env.step(policy.predict(obs, deterministic=True)[0])
             total, done = total + reward, terminated or truncated
         returns.append(total)
-    np.testing.assert_allclose(returns, final["rewards"].sum(axis=1), rtol=1e-5)
+    # the replay starts from the float32 observation's angle: a 1e-7 start error that the pendulum's dynamics
+    # grow to about 1.5e-5 of an episode's return in the worst of 50 (seen at the 8,192-step smoke budget)
+    np.testing.assert_allclose(returns, final["rewards"].sum(axis=1), rtol=1e-4)
     assert np.mean(returns) == pytest.approx(read_summary(run_dir)["final"]["eval_return_mean"], rel=1e-5)
 
 
