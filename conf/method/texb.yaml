@@ -2,11 +2,12 @@
 defaults:
   - texb_config
   - _self_
+features: raw          # the network's input x: raw (observations, the paper's) or task (the env's phi_task(s))
 alpha: 0.05            # temporal margin per unit of normalized time (t in [0, 1])
 margin: 0.05           # m_c: how much more an expert state must earn than an agent state
 lambda_cross: 1.0      # weight of the separation loss; 0 = ablation without L_cross
 temporal_weight: 1.0   # weight of the temporal loss; 0 = ablation without L_temp
-delta: 0.1             # temporal pairs need ||s_j - s_i|| > delta (raw observations)
+delta: 0.1             # temporal pairs need ||x_j - x_i|| > delta, x the network's input (see features)
 update_every: 4096     # F: env steps between reward updates (checked at each PPO rollout end)
 updates_per_round: 20  # K: Adam steps per reward update
 batch_size: 256        # temporal pairs and expert/agent states per Adam step

@@ -42,6 +42,8 @@ from torch import nn
 
 from irlbench.config import MethodConfig
 from irlbench.demos import Demonstrations
+from irlbench.envs import ENVS
+from irlbench.errors import ConfigError
 from irlbench.rewards import RelabelRewardVecEnv, numpy_reward
 from irlbench.rollouts import Episode, Rollout
 
@@ -91,6 +93,16 @@ class Method(ABC):
     def summary_fields(self) -> dict:
         """JSON-serializable facts for ``summary.json["method_details"]``; none by default."""
         return {}
+
+
+def require_task_features(env_name: str, *, instead: str) -> None:
+    """The rule of ``method.features=task``, checked when the config is composed: the env must define task
+    features (``EnvInfo.task_features``); ``instead`` names the accepted alternatives."""
+    if ENVS[env_name].task_features() is None:
+        raise ConfigError(
+            f"invalid config: method.features=task needs task features, and env {env_name} defines none "
+            f"(use method.features={instead})"
+        )
 
 
 class UpdateSchedule:

@@ -39,10 +39,9 @@ import torch
 from omegaconf import MISSING
 from torch import nn
 
-from irlbench.algos.base import EpisodeBatcher, Method, MethodContext, TrainingStats
+from irlbench.algos.base import EpisodeBatcher, Method, MethodContext, TrainingStats, require_task_features
 from irlbench.config import PeriodicRewardConfig, RunConfig, require
 from irlbench.demos import Demonstrations
-from irlbench.envs import ENVS
 from irlbench.errors import ConfigError
 from irlbench.rollouts import Episode, Rollout
 
@@ -158,11 +157,8 @@ class ExbalConfig(PeriodicRewardConfig):
 
     def check_against(self, run: RunConfig) -> None:
         super().check_against(run)
-        if self.features == "task" and ENVS[run.env.name].task_features() is None:
-            raise ConfigError(
-                f"invalid config: method.features=task needs task features, and env {run.env.name} defines none "
-                "(use method.features=raw or auto)"
-            )
+        if self.features == "task":
+            require_task_features(run.env.name, instead="raw or auto")
 
 
 class ExbalIRL(Method):

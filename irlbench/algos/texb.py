@@ -3,12 +3,20 @@
 r_psi(s) is trained with two losses:
 
 - temporal, on pairs (s_i, s_j) of the *same* expert trajectory with t_j > t_i and
-  ||s_j - s_i|| > delta (raw observation space): softplus(alpha (t_j - t_i) - (r_j - r_i)),
+  ||x_j - x_i|| > delta, x being what the reward network sees (below): softplus(alpha (t_j - t_i) - (r_j - r_i)),
   so that later expert states earn more, by a margin growing with their time gap;
 - separation, expert states vs the states of PPO's current rollout: softplus(m_c - (r_E - r_pi)).
 
 L = temporal_weight * L_temp + lambda_cross * L_cross; every ``update_every`` env steps (checked
 at the end of each PPO rollout), ``updates_per_round`` Adam steps with the gradient norm clipped.
+
+Input (``features``): ``raw``, the paper's and the default, feeds the MLP the observation, x = s; ``task``
+feeds it the env's hand-crafted task features x = phi_task(s) (``EnvInfo.task_features``), the input EXBAL
+gets by default, so that objective and representation can be compared apart. The feature map is a
+submodule of the reward (``TaskFeatureReward``): the reward, and its ``reward.pt`` export, still take raw
+observations [B, obs_dim] -> [B]. ``delta`` is measured on x, the paper's raw states where x = s: the rule
+keeps out pairs the network cannot tell apart, and with task features two states far apart in raw
+space can share one x (on TIAGo, equal speeds in different directions), a pair no reward on x can rank.
 """
 
 from __future__ import annotations
@@ -21,8 +29,8 @@ import torch.nn.functional as F
 from omegaconf import MISSING
 from torch import nn
 
-from irlbench.algos.base import Method, MethodContext, TrainingStats, UpdateSchedule
-from irlbench.config import PeriodicRewardConfig, TrainedRewardNetConfig, require
+from irlbench.algos.base import Method, MethodContext, TrainingStats, UpdateSchedule, require_task_features
+from irlbench.config import PeriodicRewardConfig, RunConfig, TrainedRewardNetConfig, require
 from irlbench.demos import Demonstrations
 from irlbench.errors import ConfigError, DivergenceError
 from irlbench.rewards import RewardModel
@@ -44,12 +52,16 @@ def separation_loss(r_expert: torch.Tensor, r_agent: torch.Tensor, margin: float
 class TemporalPairSampler:
     """Samples index pairs (i, j) into ``demos.states``: same trajectory, j later, farther than delta.
 
-    All valid pairs are enumerated once, so every draw obeys the three rules by construction.
+    Distances are measured on ``feature_map(s)`` where one is given, else on s. All valid pairs are
+    enumerated once, so every draw obeys the three rules by construction.
     """
 
-    def __init__(self, demos: Demonstrations, delta: float):
+    def __init__(self, demos: Demonstrations, delta: float, *, feature_map: nn.Module | None = None):
         firsts, seconds, length = [], [], demos.horizon + 1
         for n, traj in enumerate(demos.observations):
+            if feature_map is not None:
+                with torch.inference_mode():
+                    traj = feature_map(torch.as_tensor(traj, dtype=torch.float32)).double().numpy()
             dist = np.linalg.norm(traj[:, None, :] - traj[None, :, :], axis=-1)
             i, j = np.nonzero(np.triu(dist > delta, k=1))  # k=1: j > i strictly
             firsts.append(n * length + i)
@@ -66,6 +78,22 @@ class TemporalPairSampler:
         return self.first[k], self.second[k]
 
 
+class TaskFeatureReward(nn.Module):
+    """r(s) = net(phi_task(s)): the reward MLP on the env's task features. The map is a submodule, so this
+    module and its TorchScript export take raw observations [B, obs_dim] -> [B], like every reward."""
+
+    def __init__(self, feature_map: nn.Module, net: RewardModel):
+        super().__init__()
+        self.feature_map = feature_map
+        self.net = net
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.net(self.feature_map(obs))
+
+
+FEATURE_SPACES = ("raw", "task")
+
+
 @dataclass
 class TexbConfig(PeriodicRewardConfig, TrainedRewardNetConfig):
     """Values: conf/method/texb.yaml. ``updates_per_round`` is K; ``batch_size`` counts temporal pairs,
@@ -76,8 +104,9 @@ class TexbConfig(PeriodicRewardConfig, TrainedRewardNetConfig):
     margin: float = MISSING  # m_c, expert-over-agent margin
     lambda_cross: float = MISSING  # weight of the separation loss (0: ablation without L_cross)
     temporal_weight: float = MISSING  # weight of the temporal loss (0: ablation without L_temp)
-    delta: float = MISSING  # minimum state distance of a temporal pair
+    delta: float = MISSING  # minimum distance of a temporal pair, measured on the network's input
     max_grad_norm: float = MISSING  # of the reward net's gradient, per Adam step
+    features: str = MISSING  # the network's input: raw (observations) or task (the env's phi_task)
 
     def __post_init__(self):
         super().__post_init__()
@@ -93,6 +122,12 @@ class TexbConfig(PeriodicRewardConfig, TrainedRewardNetConfig):
         )
         require(self.delta >= 0, "method.delta", ">= 0", self.delta)
         require(self.max_grad_norm > 0, "method.max_grad_norm", "> 0", self.max_grad_norm)
+        require(self.features in FEATURE_SPACES, "method.features", "raw or task", self.features)
+
+    def check_against(self, run: RunConfig) -> None:
+        super().check_against(run)
+        if self.features == "task":
+            require_task_features(run.env.name, instead="raw")
 
 
 class TexbIRL(Method):
@@ -101,10 +136,21 @@ class TexbIRL(Method):
 
     def __init__(self, config: TexbConfig, context: MethodContext):
         super().__init__(config, context)
-        demos = context.demos
-        self.model = RewardModel.for_states(demos.states, hidden_size=config.hidden_size, n_hidden=config.n_hidden)
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.learning_rate)
-        self.sampler = TemporalPairSampler(demos, config.delta)
+        demos, width = context.demos, {"hidden_size": config.hidden_size, "n_hidden": config.n_hidden}
+        feature_map = None
+        if config.features == "task":
+            if context.task_features is None:
+                raise ConfigError("invalid config: method.features=task needs task features, and the env defines none")
+            feature_map = context.task_features
+            with torch.inference_mode():
+                expert_x = feature_map(torch.as_tensor(demos.states, dtype=torch.float32)).double().numpy()
+            self.net = RewardModel.for_states(expert_x, **width)  # standardized by the expert states' features
+            self.model: nn.Module = TaskFeatureReward(feature_map, self.net)
+        else:
+            self.net = self.model = RewardModel.for_states(demos.states, **width)
+        # The net's parameters only: the feature map is the env's, fixed.
+        self.optimizer = torch.optim.Adam(self.net.parameters(), lr=config.learning_rate)
+        self.sampler = TemporalPairSampler(demos, config.delta, feature_map=feature_map)
         self.expert_states = torch.as_tensor(demos.states, dtype=torch.float32)
         self.expert_times = torch.as_tensor(demos.timesteps, dtype=torch.float32)
         self.schedule = UpdateSchedule(config.update_every)
@@ -139,7 +185,7 @@ class TexbIRL(Method):
                 raise DivergenceError("TEXB reward loss", num_timesteps)
             self.optimizer.zero_grad()
             loss.backward()
-            nn.utils.clip_grad_norm_(self.model.parameters(), cfg.max_grad_norm)
+            nn.utils.clip_grad_norm_(self.net.parameters(), cfg.max_grad_norm)
             self.optimizer.step()
             totals += [l_temp.item(), l_cross.item(), loss.item()]
         self.model.eval()

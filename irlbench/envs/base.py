@@ -85,7 +85,7 @@ class EnvInfo(ABC):
 
     def task_features(self) -> torch.nn.Module | None:
         """The env's hand-crafted task features phi_task(s), a torch module on raw observations
-        [B, obs_dim] -> [B, k] (EXBAL's ``features=task``); None: the env defines none."""
+        [B, obs_dim] -> [B, k] (EXBAL's and TEXB's ``features=task``); None: the env defines none."""
         return None
 
     def check_options(self, kwargs: Mapping[str, Any]) -> None:

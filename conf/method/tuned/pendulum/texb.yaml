@@ -18,3 +18,4 @@ learning_rate: 0.0014384924469625574  # tuned
 max_grad_norm: 0.5
 hidden_size: 128
 n_hidden: 2
+features: raw  # the study predates TEXB's method.features (raw observations)

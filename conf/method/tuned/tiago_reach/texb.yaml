@@ -18,3 +18,4 @@ lambda_cross: 0.2336278963873288  # tuned
 temporal_weight: 1.0
 delta: 0.1
 max_grad_norm: 0.5
+features: raw  # the study predates TEXB's method.features (raw observations)
