@@ -54,9 +54,8 @@ from irlbench.demos import (
     store_demonstrations,
     stored_file,
 )
-from irlbench.errors import DemonstrationsError, InputError
+from irlbench.errors import DemonstrationsError, InputError, fail
 from irlbench.report.load import AGENT_STATE_EPISODES, EVAL_ROLLOUTS
-from irlbench.run import fail
 from irlbench.summary import JobSummary, find_job_dirs
 
 POLICY = "policy.zip"

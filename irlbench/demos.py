@@ -63,6 +63,9 @@ JOB_FILE = "demos.npz"  # a job's demonstrations, as the trainer writes them
 CHECKSUM_FILE = "demos.sha256"  # in an archived job instead: the ``checksum()`` of its file in the store
 RERECORDED_FILE = "demos.rerecorded.json"  # beside it where the stored file is a re-recording (``Rerecording``)
 STORE = "demos"  # the store: <archive root>/demos/<checksum>.npz
+# The observation spread: per-dimension std over the states of this many scripted-expert trajectories
+# (``record_expert`` with seed 0, the env's default options).
+SPREAD_TRAJECTORIES = 100
 _KEYS = ("format_version", "env_id", "observations", "actions", "returns", "successes")
 
 
@@ -224,6 +227,13 @@ def record_expert(
         returns=np.asarray(returns),
         successes=np.asarray(successes),
     )
+
+
+def expert_state_spread(env_name: str, n_trajectories: int = SPREAD_TRAJECTORIES, seed: int = 0) -> np.ndarray:
+    """The std of each observation dimension over the scripted expert's states: how an env's
+    ``OBSERVATION_SPREAD`` (the unit of ``env.kwargs.obs_noise_std``, ``irlbench.envs.perturbations``) was
+    computed (tests/test_perturbations.py recomputes it)."""
+    return record_expert(env_name, n_trajectories, seed).states.std(axis=0)
 
 
 def recording_version(env_name: str) -> str:

@@ -1,5 +1,10 @@
 """Exceptions with one-line messages meant for the person running an experiment."""
 
+from __future__ import annotations
+
+import sys
+from typing import NoReturn
+
 
 class InputError(ValueError):
     """Bad input from the user: reported as one line (exit code 2), never as a traceback."""
@@ -25,3 +30,9 @@ class DivergenceError(FloatingPointError):
 
 class RenderUnavailableError(RuntimeError):
     """An env cannot render offscreen here (no OpenGL backend); the message says which backend was tried."""
+
+
+def fail(exc: Exception) -> NoReturn:
+    """Report ``exc`` as one line on stderr and exit 2: how every command refuses bad input."""
+    print(f"irlbench: {exc}", file=sys.stderr)
+    sys.exit(2)

@@ -23,7 +23,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
-from irlbench.errors import ConfigError
+from irlbench.errors import ConfigError, fail
 
 SCHEMA_SUFFIX = "_config"  # irlbench.registry stores each schema as <group>/<name>_config
 TUNED_GROUP = "tuned"  # conf/method/tuned/<env>/<method>.yaml
@@ -123,7 +123,7 @@ def _creatable(folder: str, key: str) -> None:
 
 
 class CheckHydraSettings(Callback):
-    """Hydra turns a callback's exception into a warning, so this one exits itself (``irlbench.run.fail``)."""
+    """Hydra turns a callback's exception into a warning, so this one exits itself (``irlbench.errors.fail``)."""
 
     def on_run_start(self, config: DictConfig, **kwargs) -> None:
         _exit_on_error(lambda: _creatable(str(config.hydra.run.dir), "hydra.run.dir"))
@@ -141,8 +141,6 @@ class CheckHydraSettings(Callback):
 
 
 def _exit_on_error(check) -> None:
-    from irlbench.run import fail  # late: irlbench.run imports this module
-
     try:
         check()
     except ConfigError as exc:

@@ -17,7 +17,7 @@ import threadpoolctl
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from irlbench.errors import InputError
+from irlbench.errors import InputError, fail
 
 REPO = Path(__file__).resolve().parents[1]
 # The distributions whose versions can change a job's numbers (constraints/reports-data.txt pins them).
@@ -126,8 +126,6 @@ class RefuseDirtyTree(Callback):
     changes stops with one line and exit 2 before its first job, in the launching process."""
 
     def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
-        from irlbench.run import fail  # irlbench.run imports this module
-
         try:
             check_clean_tree(config.dirty_tree)
         except InputError as exc:

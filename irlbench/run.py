@@ -15,7 +15,6 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import NoReturn
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -24,7 +23,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from irlbench.config import to_run_config
-from irlbench.errors import ConfigError, InputError
+from irlbench.errors import ConfigError, InputError, fail
 from irlbench.hydra_checks import check_choices, one_line
 from irlbench.origin import check_clean_tree
 from irlbench.trainer import Job, JobInterrupted, finished_summary
@@ -36,11 +35,6 @@ def config_dir() -> str:
     """conf/ inside an installed package, else the source checkout's top-level conf/."""
     packaged = Path(__file__).resolve().parent / "conf"
     return str(packaged if packaged.is_dir() else Path(__file__).resolve().parents[1] / "conf")
-
-
-def fail(exc: Exception) -> NoReturn:
-    print(f"irlbench: {exc}", file=sys.stderr)
-    sys.exit(2)
 
 
 def run_hydra_main(hydra_main: Callable[[], object]) -> None:

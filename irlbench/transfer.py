@@ -41,7 +41,7 @@ import yaml
 from irlbench.algos.transfer import TRANSFER
 from irlbench.envs import ENVS
 from irlbench.errors import InputError
-from irlbench.report.collect import variant_label
+from irlbench.report.variant import variant_label
 from irlbench.summary import JobSummary, SummaryError, find_job_dirs
 
 DEFAULT_SEED_OFFSETS = (100,)  # PPO seed = source seed + offset: 100-104 for sources 0-4, disjoint from them

@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from irlbench.demos import expert_state_spread
 from irlbench.envs import ENVS
 from irlbench.envs.pendulum import OBSERVATION_SPREAD as PENDULUM_SPREAD
 from irlbench.envs.perturbations import (
@@ -17,7 +18,6 @@ from irlbench.envs.perturbations import (
     OBSERVATION_STREAM,
     ActionNoise,
     ObservationNoise,
-    expert_state_spread,
     with_noise,
 )
 from irlbench.errors import ConfigError

@@ -400,7 +400,7 @@ def test_hydra_callback_builds_the_sweep_report_and_never_raises(sweep, tmp_path
 
 
 def test_ablation_variants_are_labelled_not_pooled():
-    from irlbench.report.collect import variant_label
+    from irlbench.report.variant import variant_label
 
     assert variant_label("texb", ["method=texb", "seed=0", "env=pendulum"]) == "texb"
     assert variant_label("texb", ["method.alpha=0.2", "seed=1", "demos.cache_dir=/tmp/x"]) == "texb[alpha=0.2]"
@@ -417,7 +417,7 @@ def test_ablation_variants_are_labelled_not_pooled():
 
 
 def test_a_setting_that_restates_its_default_makes_no_variant():
-    from irlbench.report.collect import variant_label
+    from irlbench.report.variant import variant_label
 
     # TEXB's alpha defaults to 0.05; Pendulum's demos to 10 trajectories, TIAGo's to 100
     assert variant_label("texb", ["env=pendulum", "method=texb", "method.alpha=0.05", "seed=2"]) == "texb"
@@ -452,7 +452,7 @@ def test_a_shifted_env_variant_is_drawn_in_its_base_colour():
 
 
 def test_every_setting_that_can_change_a_result_makes_a_variant():
-    from irlbench.report.collect import variant_label
+    from irlbench.report.variant import variant_label
 
     overrides = [
         "experiment=paper",

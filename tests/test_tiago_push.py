@@ -345,6 +345,6 @@ def test_perf_times_push_against_reach_in_one_run(capsys):
 
 @pytest.mark.slow
 def test_observation_spread_is_the_experts():
-    from irlbench.envs.perturbations import expert_state_spread
+    from irlbench.demos import expert_state_spread
 
     np.testing.assert_allclose(expert_state_spread("tiago_push"), tiago_push.OBSERVATION_SPREAD, rtol=1e-3)

@@ -57,7 +57,7 @@ OPTION_RULES = {
     **NOISE_OPTION_RULES,
     "render_mode": ("null, 'human' or 'rgb_array'", one_of(None, "human", "rgb_array")),
 }
-# Per-dimension std of the expert's states (perturbations.expert_state_spread): obs_noise_std's unit.
+# Per-dimension std of the expert's states (demos.expert_state_spread): obs_noise_std's unit.
 OBSERVATION_SPREAD = np.array([0.4411, 0.2706, 1.532])
 
 

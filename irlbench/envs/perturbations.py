@@ -5,7 +5,7 @@
   read what the agent sees) gets independent Gaussian noise of standard deviation
   ``obs_noise_std * spread[d]`` on dimension ``d``, where ``spread`` is the env's observation spread
   (its ``OBSERVATION_SPREAD``: the standard deviation of each dimension over the scripted expert's
-  states, ``expert_state_spread``). ``obs_noise_std = 0.1`` is thus a tenth of what the expert's states
+  states, ``irlbench.demos.expert_state_spread``). ``obs_noise_std = 0.1`` is thus a tenth of what the expert's states
   vary by, in every dimension alike.
 - Action noise: Gaussian noise of standard deviation ``action_noise_std`` on the normalized action (the
   action mapped to [-1, 1] across the action space), added before the action is clipped to the space.
@@ -31,9 +31,6 @@ NOISE_OPTION_RULES: dict[str, OptionRule] = {
 # action noise are independent of each other and of the env's own draws.
 OBSERVATION_STREAM = 1
 ACTION_STREAM = 2
-# The observation spread: per-dimension std over the states of this many scripted-expert trajectories
-# (``irlbench.demos.record_expert`` with seed 0, the env's default options).
-SPREAD_TRAJECTORIES = 100
 
 
 class _SeededNoise:
@@ -107,11 +104,3 @@ def with_noise(
     if obs_noise_std > 0:
         env = ObservationNoise(env, float(obs_noise_std) * np.asarray(observation_spread))
     return env
-
-
-def expert_state_spread(env_name: str, n_trajectories: int = SPREAD_TRAJECTORIES, seed: int = 0) -> np.ndarray:
-    """The std of each observation dimension over the scripted expert's states: how an env's
-    ``OBSERVATION_SPREAD`` was computed (tests/test_perturbations.py recomputes it)."""
-    from irlbench.demos import record_expert  # demos imports the env registry, which imports this module
-
-    return record_expert(env_name, n_trajectories, seed).states.std(axis=0)

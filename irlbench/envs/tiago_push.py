@@ -71,7 +71,7 @@ from irlbench.errors import ConfigError
 
 OBS_DIM = len(OBSERVATION_NAMES)
 ACT_DIM = 2
-# Per-dimension std of the expert's states (perturbations.expert_state_spread): obs_noise_std's unit.
+# Per-dimension std of the expert's states (demos.expert_state_spread): obs_noise_std's unit.
 OBSERVATION_SPREAD = np.array(
     [0.05434, 0.07492, 0.00432, 0.004164, 0.01177, 0.02145, 0.05832, 0.06357, 0.02098, 0.04841, 0.0651]
     + [0.08971, 0.05432, 0.07491, 0.004772, 0.04121, 0.07032, 0.0001138, 0.4952, 0.3665, 0.03011, 0.02851]

@@ -70,7 +70,7 @@ TARGET_POS_HIGH = np.array([0.75, 0.00, 0.85])
 NOMINAL_ARM_QPOS = np.array([1.136, 0.929, 0.478, 1.586, -0.546, -1.116, 0.366])
 
 ROT_WEIGHT = 0.1
-# Per-dimension std of the expert's states (perturbations.expert_state_spread): obs_noise_std's unit.
+# Per-dimension std of the expert's states (demos.expert_state_spread): obs_noise_std's unit.
 OBSERVATION_SPREAD = np.array(
     [0.04561, 0.06939, 0.08136, 0.291, 0.2806, 0.3018, 0.04461, 0.05219, 0.09988]
     + [0.299, 0.2522, 0.2607, 0.04753, 0.08342, 0.06204, 0.304, 0.2949, 0.3151]

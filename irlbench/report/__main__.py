@@ -13,9 +13,10 @@ from irlbench.envs import ENVS
 from irlbench.errors import InputError
 from irlbench.hydra_checks import closest_first
 from irlbench.report.build import build_report
-from irlbench.report.collect import PROTOCOL_SUFFIX, source_variant, transfer_label, variant_label
+from irlbench.report.collect import PROTOCOL_SUFFIX
 from irlbench.report.intervals import DRAWS
 from irlbench.report.stats import TARGET_METHOD
+from irlbench.report.variant import source_variant, transfer_label, variant_label
 from irlbench.summary import JobSummary, find_job_dirs
 
 

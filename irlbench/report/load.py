@@ -15,8 +15,8 @@ import pandas as pd
 import torch
 
 from irlbench.demos import Rerecording, job_demonstrations
-from irlbench.report.collect import jobs_table, source_variant, transfer_label, variant_label
 from irlbench.report.paths import readable
+from irlbench.report.variant import source_variant, transfer_label, variant_label
 from irlbench.robustness import FILENAME as ROBUSTNESS
 from irlbench.summary import JobSummary, find_job_dirs
 
@@ -34,7 +34,7 @@ VECNORMALIZE = "vecnormalize.pkl"
 class SourceRef:
     """What a transfer job's ``method_details["source"]`` says of the job whose reward it trains on."""
 
-    label: str  # the source's variant label (``collect.source_variant``)
+    label: str  # the source's variant label (``variant.source_variant``)
     config_hash: str | None
     path: str | None  # as recorded by the transfer job
 
@@ -46,7 +46,7 @@ class JobRecord:
 
     path: Path  # the job folder, resolved
     summary: JobSummary
-    label: str  # the variant label every table groups by (``collect.variant_label``, ``transfer_label``)
+    label: str  # the variant label every table groups by (``variant.variant_label``, ``transfer_label``)
     source: SourceRef | None  # transfer jobs only
     metrics: pd.DataFrame  # metrics.csv: one row per evaluation
     reward: torch.jit.ScriptModule | None  # reward.pt, in float64 (recovery.py says why): [B, obs_dim] -> [B]
@@ -141,11 +141,6 @@ def protocol_labelled(records: list[JobRecord]) -> list[JobRecord]:
 def load_records(sweep_dirs: list[Path]) -> list[JobRecord]:
     """Every job below ``sweep_dirs``, each once (``protocol_labelled``), sorted by env, label, seed and path."""
     return sorted(protocol_labelled([load_record(d) for d in find_job_dirs(sweep_dirs)]), key=_sort_key)
-
-
-def load_jobs(sweep_dirs: list[Path]) -> pd.DataFrame:
-    """The jobs table (``collect.jobs_table``) of every job below ``sweep_dirs``."""
-    return jobs_table(load_records(sweep_dirs))
 
 
 def source_records(records: list[JobRecord]) -> dict[str, JobRecord]:

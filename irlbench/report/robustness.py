@@ -21,8 +21,9 @@ from typing import TYPE_CHECKING
 import pandas as pd
 
 from irlbench.report import stats
-from irlbench.report.collect import is_reference, variant_label
+from irlbench.report.collect import is_reference
 from irlbench.report.intervals import DRAWS, bootstrap_interval
+from irlbench.report.variant import variant_label
 from irlbench.robustness import NOISE_OPTIONS, NOMINAL
 
 if TYPE_CHECKING:

@@ -17,9 +17,9 @@ from omegaconf import DictConfig
 import irlbench.registry  # stores the method, env, ppo, ... schemas in the ConfigStore
 import irlbench.tune.schema  # noqa: F401  (stores tune_run_config)
 from irlbench.config import to_run_config
-from irlbench.errors import ConfigError
+from irlbench.errors import ConfigError, fail
 from irlbench.hydra_checks import check_choices
-from irlbench.run import config_dir, fail, run_hydra_main
+from irlbench.run import config_dir, run_hydra_main
 
 COMMAND = "python -m irlbench.tune"
 

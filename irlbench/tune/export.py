@@ -24,9 +24,9 @@ from omegaconf import DictConfig, OmegaConf
 import irlbench.registry  # stores the method, env, ppo, ... schemas in the ConfigStore
 import irlbench.tune.schema  # noqa: F401  (stores tune_run_config)
 from irlbench.config import to_run_config
-from irlbench.errors import InputError
+from irlbench.errors import InputError, fail
 from irlbench.origin import git_revision
-from irlbench.run import config_dir, fail
+from irlbench.run import config_dir
 from irlbench.tune.schema import TuneConfig
 from irlbench.tune.space import method_params
 from irlbench.tune.study import SETTINGS
