@@ -9,16 +9,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from irlbench.report.build import _claims_view
-from irlbench.report.claims import (
-    ClaimsError,
-    claims_dir,
-    claims_table,
-    load_rules,
-    rules_predate_jobs,
-    rules_revision,
-)
+from irlbench.report.claim_rules import ClaimsError, claims_dir, load_rules
+from irlbench.report.claims import claims_table, rules_predate_jobs, rules_revision
 from irlbench.report.curve_stats import curve_statistics, per_job_curve_stats, steps_text
+from irlbench.report.markdown import _claims_view
 
 OSCILLATES = """
 claims:

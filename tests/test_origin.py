@@ -14,9 +14,10 @@ import pytest
 
 from irlbench import origin
 from irlbench.errors import InputError
-from irlbench.report.build import compute_tables, summary_lines
 from irlbench.report.load import load_records
 from irlbench.report.provenance import NOT_RECORDED, provenance_table
+from irlbench.report.summary import summary_lines
+from irlbench.report.tables import compute_tables
 from irlbench.summary import JobSummary
 from tests.conftest import REPO
 from tests.test_report_records import make_job

@@ -18,8 +18,8 @@ from conftest import REPO
 from omegaconf import OmegaConf
 
 from irlbench.report import ReportError, build_report, curve_panels, plots
-from irlbench.report.build import markdown_table
 from irlbench.report.hydra_callback import BuildReport
+from irlbench.report.markdown import markdown_table
 from irlbench.report.plots import mean_std_over_seeds
 from irlbench.report.recovery import coverage_states, epic_distance, pearson, recovery_summary, spearman
 from irlbench.report.stats import final_performance, iqm, normalized_score
@@ -188,7 +188,7 @@ def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_pat
 
 
 def test_the_summary_names_the_methods_that_end_at_the_untrained_level():
-    from irlbench.report.build import _untrained_level
+    from irlbench.report.summary import _untrained_level
 
     aggregate = pd.DataFrame(
         {

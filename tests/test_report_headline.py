@@ -12,8 +12,9 @@ import pytest
 from test_report_records import make_job
 
 from irlbench.report import curve_panels, headline, headline_plots, stats
-from irlbench.report.build import compute_tables, summary_lines
 from irlbench.report.load import load_records
+from irlbench.report.summary import summary_lines
+from irlbench.report.tables import compute_tables
 from irlbench.robustness import NOMINAL
 from irlbench.summary import JobSummary
 

@@ -11,9 +11,10 @@ import pandas as pd
 import pytest
 
 from irlbench.report import intervals
-from irlbench.report.build import compute_tables, summary_lines
 from irlbench.report.load import load_records
 from irlbench.report.pictures import picture_records
+from irlbench.report.summary import summary_lines
+from irlbench.report.tables import compute_tables
 from irlbench.summary import JobSummary, ReferenceLevels
 
 REFERENCE = ReferenceLevels(

@@ -17,12 +17,12 @@ import pandas as pd
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.report import robustness, stats
-from irlbench.report.claims import CONFIRMED, CONTRADICTED
+from irlbench.report.claim_verdicts import CONFIRMED, CONTRADICTED
 from irlbench.report.collect import REFERENCE_LABELS, REFERENCE_METHOD, is_reference, named, split_env_variant
 from irlbench.report.intervals import DRAWS, bootstrap_interval
 
 DEFAULTS = "defaults"
-MAX_BULLETS = 12  # the summary: one bullet per kind of statement (build.summary_lines), at most this many kinds
+MAX_BULLETS = 12  # the summary: one bullet per kind of statement (summary.summary_lines), at most this many kinds
 NO_TRANSFER = "no transfer job"
 NO_ROBUSTNESS = "not run"
 COLUMNS = [

@@ -1,7 +1,7 @@
 """Reading jobs: every job folder below the sweep folders, loaded once into a typed ``JobRecord``.
 
 This is the only module of the report that opens a job's files; every table is a function of the
-records (``build.compute_tables``). Folder names are never parsed (Hydra's override_dirname is not a
+records (``tables.compute_tables``). Folder names are never parsed (Hydra's override_dirname is not a
 stable format): what a job is comes from its ``summary.json`` (``irlbench.summary.JobSummary``).
 """
 
