@@ -13,6 +13,7 @@ from irlbench.report.claim_rules import ClaimsError, claims_dir, load_rules
 from irlbench.report.claims import claims_table, rules_predate_jobs, rules_revision
 from irlbench.report.curve_stats import curve_statistics, per_job_curve_stats, steps_text
 from irlbench.report.markdown import _claims_view
+from tests.helpers import with_variants
 
 OSCILLATES = """
 claims:
@@ -41,7 +42,7 @@ def tables(curves: dict[str, list[list[float]]]) -> tuple[pd.DataFrame, pd.DataF
             rows += [
                 {"path": path, "timesteps": 100 * i, "eval_return_mean": 100 * s - 100} for i, s in enumerate(scores)
             ]
-    ok = pd.DataFrame(ok).assign(random_return_mean=-100.0, expert_return_mean=0.0)
+    ok = with_variants(pd.DataFrame(ok).assign(random_return_mean=-100.0, expert_return_mean=0.0))
     return ok, per_job_curve_stats(pd.DataFrame(rows), ok)
 
 
@@ -239,7 +240,7 @@ def jobs(runs: dict[str, int], **columns: dict[str, list[float]]) -> pd.DataFram
         for seed in range(n):
             row = {"env": "toy", "method": label, "algorithm": label.split("[")[0], "seed": seed}
             rows.append(row | {"path": f"{label}/{seed}"} | {k: v[label][seed] for k, v in columns.items()})
-    return pd.DataFrame(rows)
+    return with_variants(pd.DataFrame(rows))
 
 
 def intervals(**cis: tuple[float, float, float]) -> pd.DataFrame:

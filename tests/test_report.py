@@ -23,6 +23,7 @@ from irlbench.report.markdown import markdown_table
 from irlbench.report.plots import mean_std_over_seeds
 from irlbench.report.recovery import coverage_states, epic_distance, pearson, recovery_summary, spearman
 from irlbench.report.stats import final_performance, iqm, normalized_score
+from tests.helpers import label_variant, with_variants
 
 REPS = 200  # bootstrap replications: enough to exercise the CIs, fast
 
@@ -175,7 +176,7 @@ def test_learning_curves_show_success_rate_only_where_the_env_reports_it(tmp_pat
             "random_success_rate": [0.05],
         }
     )
-    curve_panels.plot_curve_panels(curves, jobs, "env", tmp_path / "curves")
+    curve_panels.plot_curve_panels(curves, with_variants(jobs), "env", tmp_path / "curves")
     axes = figures[0].axes
     assert [ax.get_ylabel() for ax in axes] == (
         ["true episode return", "success rate"] if np.isfinite(success[0]) else ["true episode return"]
@@ -206,13 +207,14 @@ def test_the_summary_names_the_methods_that_end_at_the_untrained_level():
         }
     )
     level = "The untrained policy on e (the evaluation at step 0 of each learned-reward job)"
-    assert _untrained_level("e", aggregate, curves) == [
+    variants = {label: label_variant(label) for label in aggregate["method"]}
+    assert _untrained_level("e", aggregate, curves, variants) == [
         f"{level} scores 0.26 to 0.39; final IQM at or below 0.39: twcirl."
     ]
-    assert _untrained_level("e", aggregate.assign(iqm_normalized_score=0.5), curves)[0].endswith(
+    assert _untrained_level("e", aggregate.assign(iqm_normalized_score=0.5), curves, variants)[0].endswith(
         "every learned-reward method's final IQM is above it."
     )
-    assert _untrained_level("other", aggregate, curves) == []
+    assert _untrained_level("other", aggregate, curves, variants) == []
 
 
 def test_curve_statistics_on_a_hand_curve():
@@ -431,22 +433,19 @@ def test_a_setting_that_restates_its_default_makes_no_variant():
 
 
 def test_a_shifted_env_variant_is_drawn_in_its_base_colour():
-    from irlbench.report.collect import split_env_variant
+    from irlbench.report.variant import Variant
 
-    assert split_env_variant("transfer[texb][env.kwargs.m=1.2]") == ("transfer[texb]", "env.kwargs.m=1.2")
-    assert split_env_variant("gail[env.kwargs.obs_noise_std=0.1] (protocol 2)") == (
-        "gail (protocol 2)",
-        "env.kwargs.obs_noise_std=0.1",
-    )
-    for label in ("texb[alpha=0.2, env.kwargs.m=1.2]", "texb[env.kwargs.m=1.2, alpha=0.2]", "exbal[features=raw]"):
-        assert split_env_variant(label) == (label, None)  # more than the env differs, or not the env at all
-    labels = [
-        "transfer[texb][env.kwargs.m=1.2]",
-        "transfer[gail]",
-        "transfer[texb]",
-        "transfer[oracle][env.kwargs.m=1.2]",
-    ]
-    colors = plots.method_colors(labels)
+    texb, shift = Variant("texb"), (("env.kwargs.m", "1.2"),)
+    shifted = Variant("transfer", env_options=shift, source=texb)
+    assert shifted.label == "transfer[texb][env.kwargs.m=1.2]"
+    assert shifted.env_base == Variant("transfer", source=texb) and shifted.env_options_text == "env.kwargs.m=1.2"
+    noisy = Variant("gail", env_options=(("env.kwargs.obs_noise_std", "0.1"),), protocol=2)
+    assert noisy.env_base == Variant("gail", protocol=2) and noisy.env_base.label == "gail (protocol 2)"
+    mixed = Variant("texb", settings=(("alpha", "0.2"),), env_options=shift)
+    for variant in (mixed, Variant("exbal", settings=(("features", "raw"),))):
+        assert variant.env_base is None  # more than the env differs, or not the env at all
+    transfers = [shifted, Variant("transfer", source=Variant("gail")), Variant("transfer", source=texb)]
+    colors = plots.method_colors([*transfers, Variant("transfer", env_options=shift, source=Variant("oracle"))])
     assert colors["transfer[texb][env.kwargs.m=1.2]"] == colors["transfer[texb]"] != colors["transfer[gail]"]
     assert colors["transfer[oracle][env.kwargs.m=1.2]"] == (0.0, 0.0, 0.0)
 
@@ -489,7 +488,8 @@ def test_robustness_figure_draws_an_env_variant_hollow_in_its_base_colour(tmp_pa
     table = pd.DataFrame(rows, columns=["method", "perturbation", "level", "iqm_score"]).assign(
         ci_low=lambda t: t["iqm_score"] - 0.1, ci_high=lambda t: t["iqm_score"] + 0.1, n_runs=3
     )
-    plots.plot_robustness("pendulum", table, tmp_path / "robustness")
+    variants = {label: label_variant(label) for label in table["method"]}
+    plots.plot_robustness("pendulum", table, tmp_path / "robustness", variants)
     lines = {bars.get_label(): bars.lines[0] for bars in figures[0].axes[0].containers}  # errorbar's data line
     base, variant = lines["texb (n=3)"], lines["texb[env.kwargs.obs_noise_std=0.1] (n=3)"]
     assert base.get_color() == variant.get_color()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pandas as pd
 
 from irlbench.report.env_variants import summary_lines, variant_table
+from tests.helpers import with_variants
 
 NOISE = "env.kwargs.obs_noise_std=0.1"
 
@@ -16,7 +17,7 @@ def _jobs(scores: dict[str, list[float]]) -> pd.DataFrame:
         for label, values in scores.items()
         for seed, score in enumerate(values)
     ]
-    return pd.DataFrame(rows).assign(random_return_mean=0.0, expert_return_mean=1.0)
+    return with_variants(pd.DataFrame(rows).assign(random_return_mean=0.0, expert_return_mean=1.0))
 
 
 JOBS = _jobs(

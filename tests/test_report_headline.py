@@ -17,6 +17,7 @@ from irlbench.report.summary import summary_lines
 from irlbench.report.tables import compute_tables
 from irlbench.robustness import NOMINAL
 from irlbench.summary import JobSummary
+from tests.helpers import label_variant, with_variants
 
 REPS = 200
 # normalized scores (random -100, expert 0): the defaults rank gail > texb > exbal, the tuned set texb > gail
@@ -45,7 +46,7 @@ def _ok(scores: dict[str, list[float]]) -> pd.DataFrame:
         for label, values in scores.items()
         for seed, score in enumerate(values)
     ]
-    return pd.DataFrame(rows)
+    return with_variants(pd.DataFrame(rows))
 
 
 def _headline(ok: pd.DataFrame) -> pd.DataFrame:
@@ -73,7 +74,8 @@ def _headline(ok: pd.DataFrame) -> pd.DataFrame:
             "verdict": ["confirmed", "confirmed", "contradicted", "neither", "confirmed"],
         }
     )
-    return headline.headline_table(ok, stats.aggregate_iqm(ok, REPS), transfer, robustness, claims, REPS)
+    variants = {label: label_variant(label) for label in [*ok["method"], *transfer["method"]]}
+    return headline.headline_table(ok, stats.aggregate_iqm(ok, REPS), transfer, robustness, claims, variants, REPS)
 
 
 def test_the_headline_ranks_each_variant_set_and_compares_each_method_with_its_next_ranked():
@@ -134,12 +136,14 @@ def test_the_summary_keeps_at_most_twelve_bullets_whatever_the_number_of_labels(
     assert any(line.startswith("Warning") for line in lines)
 
 
-LABELS = pd.DataFrame(
-    {
-        "method": ["texb", "gail", "oracle", "texb[tuned/e]", "gail[env.kwargs.m=1.2]", "oracle[ppo.n_epochs=5]"],
-        "algorithm": ["texb", "gail", "oracle", "texb", "gail", "oracle"],
-        "source": [None] * 6,
-    }
+LABELS = with_variants(
+    pd.DataFrame(
+        {
+            "method": ["texb", "gail", "oracle", "texb[tuned/e]", "gail[env.kwargs.m=1.2]", "oracle[ppo.n_epochs=5]"],
+            "algorithm": ["texb", "gail", "oracle", "texb", "gail", "oracle"],
+            "source": [None] * 6,
+        }
+    )
 )
 
 
@@ -152,12 +156,14 @@ def test_the_first_curve_panel_holds_exactly_the_defaults_and_the_oracle():
 
 
 def test_transfer_panels_group_by_env_and_draw_their_sources_faintly():
-    labels = pd.DataFrame(
-        {
-            "method": ["transfer[texb]", "transfer[texb][env.kwargs.m=1.2]", "transfer[oracle]"],
-            "algorithm": "transfer",
-            "source": ["texb", "texb", "oracle"],
-        }
+    labels = with_variants(
+        pd.DataFrame(
+            {
+                "method": ["transfer[texb]", "transfer[texb][env.kwargs.m=1.2]", "transfer[oracle]"],
+                "algorithm": "transfer",
+                "source": ["texb", "texb", "oracle"],
+            }
+        )
     )
     panels = curve_panels.curve_panels(labels, {"texb"})
     assert [(p.title, p.labels) for p in panels] == [
@@ -198,7 +204,8 @@ def test_the_headline_figure_draws_the_success_rate_beside_the_score_only_where_
         ok["final_success_rate"] = math.nan
     aggregate = stats.aggregate_iqm(ok, REPS)
     scores = aggregate.set_index("method").loc[headline.headline_labels(ok, aggregate)["e"]].reset_index()
-    headline_plots.plot_headline("e", scores, headline.success_intervals(ok, REPS), tmp_path / "headline")
+    variants = dict(zip(ok["method"], ok["variant"]))
+    headline_plots.plot_headline("e", scores, headline.success_intervals(ok, REPS), tmp_path / "headline", variants)
     axes = figures[0].axes
     assert [t.get_text() for t in axes[0].get_yticklabels()] == ["gail (n=3)", "texb (n=3)", "oracle (n=3)"]
     assert len(axes) == (2 if with_success else 1)

@@ -134,20 +134,30 @@ def test_the_oracles_transfer_in_a_shifted_env_is_that_shifts_reference(tmp_path
 
 
 def test_references_are_the_oracle_and_its_transfer_in_every_variant_and_protocol():
-    from irlbench.report.collect import is_reference
+    from irlbench.report.variant import Variant
 
-    for label in (
-        "oracle",
-        "oracle[ppo.learning_rate=0.001]",
-        "oracle (protocol 2)",
-        "transfer[oracle]",
-        "transfer[oracle][env.kwargs.m=1.3]",
-        "transfer[oracle[ppo.n_epochs=5]]",
-        "transfer[oracle] (protocol 2)",
-    ):
-        assert is_reference(label), label
-    for label in ("texb", "oracle2", "transfer[texb]", "transfer[texb][env.kwargs.m=1.3]", "gail (protocol 2)"):
-        assert not is_reference(label), label
+    oracle, texb, shifted = Variant("oracle"), Variant("texb"), (("env.kwargs.m", "1.3"),)
+    references = {
+        "oracle": oracle,
+        "oracle[ppo.learning_rate=0.001]": Variant("oracle", settings=(("ppo.learning_rate", "0.001"),)),
+        "oracle (protocol 2)": Variant("oracle", protocol=2),
+        "transfer[oracle]": Variant("transfer", source=oracle),
+        "transfer[oracle][env.kwargs.m=1.3]": Variant("transfer", env_options=shifted, source=oracle),
+        "transfer[oracle[ppo.n_epochs=5]]": Variant(
+            "transfer", source=Variant("oracle", settings=(("ppo.n_epochs", "5"),))
+        ),
+        "transfer[oracle] (protocol 2)": Variant("transfer", source=oracle, protocol=2),
+    }
+    learned = {
+        "texb": texb,
+        "oracle2": Variant("oracle2"),
+        "transfer[texb]": Variant("transfer", source=texb),
+        "transfer[texb][env.kwargs.m=1.3]": Variant("transfer", env_options=shifted, source=texb),
+        "gail (protocol 2)": Variant("gail", protocol=2),
+    }
+    for label, variant in {**references, **learned}.items():
+        assert variant.label == label
+        assert variant.is_reference == (label in references), label
 
 
 def test_a_revision_whose_training_code_changed_since_is_named_stale_and_an_unknown_one_is_not():
@@ -185,3 +195,19 @@ def test_pictures_show_the_defaults_job_else_the_first_variant():
     assert set(chosen) == {"texb", "oracle"}
     assert (chosen["texb"].label, chosen["texb"].summary.seed) == ("texb", 1)
     assert (chosen["oracle"].label, chosen["oracle"].summary.seed) == ("oracle[experiment.total_timesteps=10]", 3)
+
+
+def test_each_record_carries_its_variant_and_the_written_jobs_table_holds_labels_only(tmp_path):
+    from irlbench.report import build_report
+    from irlbench.report.collect import JOB_COLUMNS
+    from irlbench.report.variant import Variant
+
+    for seed in range(2):
+        make_job(tmp_path / "s" / f"new{seed}", "texb", seed, [-100.0, -10.0])
+        make_job(tmp_path / "s" / f"old{seed}", "texb", seed, [-100.0, -20.0], protocol=2)
+    records = load_records([tmp_path / "s"])
+    assert [r.variant for r in records] == [Variant("texb")] * 2 + [Variant("texb", protocol=2)] * 2
+    build_report([tmp_path / "s"], tmp_path / "out", reps=200)
+    jobs = pd.read_csv(tmp_path / "out" / "jobs.csv")
+    assert list(jobs.columns) == list(JOB_COLUMNS)  # the Variant column stays internal
+    assert sorted(set(jobs["method"])) == ["texb", "texb (protocol 2)"]

@@ -8,7 +8,7 @@ import pytest
 from irlbench import robustness
 from irlbench.report import build_report
 from irlbench.report.load import load_records
-from irlbench.report.robustness import half_score_lines, robustness_scores, robustness_table
+from irlbench.report.robustness import half_score_lines, robustness_scores, robustness_table, variants
 from tests.test_report_records import make_job
 
 RANDOM = -100.0
@@ -82,7 +82,8 @@ def test_scores_are_on_the_nominal_scale_and_the_expert_counts_once_per_seed(rob
 
 
 def test_the_half_score_sentence_names_the_first_level_that_halves_the_nominal_score(robust_sweep):
-    lines = half_score_lines(robustness_table(robustness_scores(load_records([robust_sweep]))))
+    records = load_records([robust_sweep])
+    lines = half_score_lines(robustness_table(robustness_scores(records)), variants(records))
     texb = next(line for line in lines if line.startswith("texb on"))
     assert texb == (
         "texb on pendulum (nominal IQM score 0.80, n=3): loses half at obs_noise_std 0.03 (0.35), m x1.2 (0.20); "

@@ -261,11 +261,11 @@ def test_a_shifted_transfer_sets_the_option_labels_it_and_checks_it_first(sweeps
     job = out / "oracle_src0_seed100"
     kwargs = yaml.safe_load((job / "config.yaml").read_text())["env"]["kwargs"]
     assert kwargs["m"] == 1.2 and kwargs["l"] == 1.0  # the shift, and the other options at their defaults
-    from irlbench.report.variant import source_variant, transfer_label
+    from irlbench.report.variant import source_variant, transfer_variant
 
     summary = JobSummary.load(job)
-    label = transfer_label(source_variant(summary.method_details["source"]), summary.overrides)
-    assert label == "transfer[oracle][env.kwargs.m=1.2]"
+    variant = transfer_variant(source_variant(summary.method_details["source"]), summary.overrides)
+    assert variant.label == "transfer[oracle][env.kwargs.m=1.2]" and variant.env_options == (("env.kwargs.m", "1.2"),)
 
 
 @pytest.mark.slow

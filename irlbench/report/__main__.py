@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -13,10 +14,9 @@ from irlbench.envs import ENVS
 from irlbench.errors import InputError
 from irlbench.hydra_checks import closest_first
 from irlbench.report.build import build_report
-from irlbench.report.collect import PROTOCOL_SUFFIX
 from irlbench.report.intervals import DRAWS
 from irlbench.report.stats import TARGET_METHOD
-from irlbench.report.variant import source_variant, transfer_label, variant_label
+from irlbench.report.variant import job_variant, source_variant, transfer_variant
 from irlbench.summary import JobSummary, find_job_dirs
 
 
@@ -42,7 +42,7 @@ def check_jobs(sweep_dirs: list[Path], target: str) -> None:
     """Before any loading or drawing, from the jobs' summary.json alone: every job's env is a known env, and
     ``target`` is the label of a job (the labels ``irlbench.report.load.load_record`` gives, with or
     without the protocol suffix of older jobs)."""
-    labels = set()
+    variants = []
     for job_dir in find_job_dirs([d for d in sweep_dirs if d.is_dir()]):
         summary = JobSummary.load(job_dir)
         if summary.env not in ENVS:
@@ -50,11 +50,14 @@ def check_jobs(sweep_dirs: list[Path], target: str) -> None:
                 f"job {job_dir}: env {summary.env!r} is not a known env (known: {', '.join(sorted(ENVS))})"
             )
         source = summary.method_details.get("source")
-        if source is None:
-            labels.add(variant_label(summary.method, summary.overrides))
-        else:
-            labels.add(transfer_label(source_variant(source), summary.overrides))
-    if labels and PROTOCOL_SUFFIX.sub("", target) not in labels:
+        variant = job_variant(summary.method, summary.overrides)
+        if source is not None:
+            variant = transfer_variant(source_variant(source), summary.overrides)
+        variants.append(replace(variant, protocol=summary.protocol_version))
+    newest = max((v.protocol for v in variants), default=None)
+    labels = {replace(v, protocol=None).label for v in variants}
+    labels |= {v.label for v in variants if v.protocol != newest}
+    if labels and target not in labels:
         raise InputError(
             f"--target {target}: no job of that label; the jobs' labels, closest first: "
             + ", ".join(closest_first(target, labels))

@@ -16,7 +16,7 @@ import pandas as pd
 
 from irlbench.errors import InputError
 from irlbench.report import curve_panels, headline, headline_plots, intervals, pictures, plots, stats
-from irlbench.report.collect import curves_table, ok_jobs
+from irlbench.report.collect import VARIANT, curves_table, ok_jobs
 from irlbench.report.load import JobRecord, load_records
 from irlbench.report.markdown import render_markdown
 from irlbench.report.paths import readable
@@ -36,7 +36,7 @@ def regenerate_command(sweep_dirs: list[Path], out_dir: Path, name: str, reps: i
 def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[Path], command: str, reps: int) -> None:
     figure_dir = staging / "figures"
     figure_dir.mkdir(parents=True)
-    tables.jobs.to_csv(staging / "jobs.csv", index=False)
+    tables.jobs.drop(columns=VARIANT).to_csv(staging / "jobs.csv", index=False)
     tables.final_performance.to_csv(staging / "final_performance.csv", index=False)
     tables.recovery_per_job.to_csv(staging / "reward_recovery.csv", index=False)
     tables.reward_recovery.to_csv(staging / "reward_recovery_summary.csv", index=False)
@@ -62,7 +62,7 @@ def _write_outputs(tables: Tables, staging: Path, title: str, sweep_dirs: list[P
         plots.plot_reward_landscapes(env, panels, figure_dir / f"reward_landscapes_{env}")
         figures["landscapes"][env] = f"figures/reward_landscapes_{env}.png"
     for env, rows in tables.robustness.groupby("env", sort=True):
-        plots.plot_robustness(env, rows, figure_dir / f"robustness_{env}")
+        plots.plot_robustness(env, rows, figure_dir / f"robustness_{env}", tables.variants)
         figures["robustness"][env] = f"figures/robustness_{env}.png"
     (staging / "report.md").write_text(render_markdown(tables, title, sweep_dirs, command, figures))
 
@@ -91,7 +91,9 @@ def _write_first_screen(tables: Tables, staging: Path, figure_dir: Path) -> dict
     figures = {"headline": {}, "improvement_matrix": {}}
     for env, labels in tables.headline_labels.items():
         scores = tables.aggregate[tables.aggregate["env"] == env].set_index("method").loc[labels].reset_index()
-        headline_plots.plot_headline(env, scores, success[success["env"] == env], figure_dir / f"headline_{env}")
+        headline_plots.plot_headline(
+            env, scores, success[success["env"] == env], figure_dir / f"headline_{env}", tables.variants
+        )
         figures["headline"][env] = f"figures/headline_{env}.png"
         matrix = tables.improvement_matrix[tables.improvement_matrix["env"] == env]
         headline_plots.plot_improvement_matrix(env, matrix, labels, figure_dir / f"improvement_matrix_{env}")

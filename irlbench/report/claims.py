@@ -15,12 +15,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from irlbench.algos.transfer import TRANSFER
 from irlbench.report.claim_quantities import QUANTITIES, method_values, quantity_values, value_text
 from irlbench.report.claim_rules import INTERVAL_KINDS, NAMED_KINDS, Rule, load_rules
 from irlbench.report.claim_verdicts import named_verdict, verdict
-from irlbench.report.collect import REFERENCE_METHOD
+from irlbench.report.collect import VARIANT, learned_jobs
 from irlbench.report.stats import MIN_INTERVAL_RUNS, MIN_RUNS, TOO_FEW_RUNS
+from irlbench.report.variant import DEFAULTS
 
 COLUMNS = [
     "env",
@@ -55,17 +55,14 @@ def rules_revision(path: Path) -> str:
 
 
 def variant_sets(jobs: pd.DataFrame) -> dict[str, dict[str, str]]:
-    """variant suffix -> {method name: label} over rows of the jobs table: ``texb[tuned/pendulum]`` is
-    ``texb`` in the set ``[tuned/pendulum]``; the defaults have the suffix ""."""
-    sets: dict[str, dict[str, str]] = {}
-    for label, algorithm in sorted(set(zip(jobs["method"], jobs["algorithm"]))):
-        sets.setdefault(label[len(algorithm) :], {})[algorithm] = label
-    return sets
-
-
-def _learned(ok: pd.DataFrame) -> pd.DataFrame:
-    """The learned-reward methods' jobs: references and transfer jobs never compete."""
-    return ok[~ok["algorithm"].isin((REFERENCE_METHOD, TRANSFER))]
+    """variant set name (``Variant.set_name``) -> {method name: label} over rows of the jobs table, grouped by
+    their variants' fields but the method: ``texb[tuned/pendulum]`` is ``texb`` in the set ``[tuned/pendulum]``."""
+    sets: dict[tuple, dict[str, str]] = {}
+    names = {}
+    for variant in sorted(set(jobs[VARIANT]), key=lambda v: (v.label, v.method)):
+        sets.setdefault(variant.variant_set, {})[variant.method] = variant.label
+        names[variant.variant_set] = variant.set_name
+    return {names[key]: members for key, members in sets.items()}
 
 
 def rules_files(envs: list[str], folder: Path) -> list[tuple[str, Path, str]]:
@@ -114,9 +111,9 @@ def claims_table(
     job of the env is taken as judged (conservative: one older job flags the row)."""
     rows = []
     for env, path, revision in rules_files(list(ok["env"].unique()), folder):
-        learned = _learned(ok[ok["env"] == env])
+        learned = learned_jobs(ok[ok["env"] == env])
         runs = learned["method"].value_counts()
-        for suffix, labels in variant_sets(learned).items():
+        for name, labels in variant_sets(learned).items():
             for rule in load_rules(path):
                 if rule.kind in NAMED_KINDS:
                     continue
@@ -143,7 +140,7 @@ def claims_table(
                 rows.append(
                     {
                         "env": env,
-                        "variant_set": suffix or "defaults",
+                        "variant_set": name,
                         "claim": rule.id,
                         "figure": rule.figure,
                         "quote": rule.quote,
@@ -170,11 +167,11 @@ def _rows_of(table: pd.DataFrame | None, env: str, labels: list[str] | None = No
     return rows if labels is None else rows[rows["method"].isin(labels)]
 
 
-def _judged_labels(rule: Rule, suffix: str, labels: dict[str, str], present: set[str]) -> tuple[list, list] | None:
-    """(subjects, against) of a named rule in the variant set ``suffix`` (``labels``: its method -> label), the
+def _judged_labels(rule: Rule, set_name: str, labels: dict[str, str], present: set[str]) -> tuple[list, list] | None:
+    """(subjects, against) of a named rule in the variant set ``set_name`` (``labels``: its method -> label), the
     labels without ok jobs left out of ``against``; None where the rule is not judged there (``claim_rules``)."""
     names = [rule.subject] if rule.subject else list(rule.subjects)
-    if suffix and any("[" in name for name in [*names, *(rule.against or [])]):
+    if set_name != DEFAULTS and any("[" in name for name in [*names, *(rule.against or [])]):
         return None  # an exact label is judged with the bare labels, in the defaults set only
 
     def label(name: str) -> str | None:
@@ -199,12 +196,12 @@ def named_claims(
     per-job curve statistics, the aggregate table and the per-job reward recovery. Rows of ``COLUMNS`` but env
     and rules_revision, one per rule and variant set where the rule is judged."""
     sets = variant_sets(learned)
-    sets.setdefault("", {})  # the exact labels' set, judged even where no bare label ran
+    sets.setdefault(DEFAULTS, {})  # the exact labels' set, judged even where no bare label ran
     runs = learned["method"].value_counts()
     rows = []
-    for suffix, labels in sets.items():
+    for set_name, labels in sets.items():
         for rule in (r for r in rules if r.kind in NAMED_KINDS):
-            judged = _judged_labels(rule, suffix, labels, set(runs.index))
+            judged = _judged_labels(rule, set_name, labels, set(runs.index))
             if judged is None:
                 continue
             subjects, against = judged
@@ -217,7 +214,7 @@ def named_claims(
             outcome, reason, shown = named_verdict(rule, subjects, against, values, runs)
             rows.append(
                 {
-                    "variant_set": suffix or "defaults",
+                    "variant_set": set_name,
                     "claim": rule.id,
                     "figure": rule.figure,
                     "quote": rule.quote,

@@ -1,19 +1,20 @@
-"""Labels and the job table: what each job is called in the report, and one row per job.
+"""The job table: one row per job, from ``load.JobRecord`` (never from files).
 
-A job's label is its method plus every setting that can change a result (``variant.variant_label``), so the
-variants of a sweep are compared, never pooled. Rows come from ``load.JobRecord`` (never from files).
+Its ``method`` column is the job's label, the display of its ``variant.Variant`` (the method plus every setting
+that can change a result), so the variants of a sweep are compared, never pooled; the ``variant`` column, never
+written, carries the Variant itself for the tables that group or compare by its fields.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from typing import TYPE_CHECKING
 
 import pandas as pd
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.report.paths import readable
+from irlbench.report.variant import REFERENCE_METHOD, Variant
 
 if TYPE_CHECKING:
     from irlbench.report.load import JobRecord
@@ -45,48 +46,19 @@ JOB_COLUMNS = (
     "path",
     *SOURCE_COLUMNS,
 )
-REFERENCE_METHOD = "oracle"  # PPO on the true reward: a reference level, not a baseline
-TRANSFER_REFERENCE = f"{TRANSFER}[{REFERENCE_METHOD}]"  # a fresh agent on the oracle's reward.pt: the true reward
+VARIANT = "variant"  # an internal column of the jobs table: each job's ``Variant``, never written
+TRANSFER_REFERENCE = Variant(TRANSFER, source=Variant(REFERENCE_METHOD)).label  # a fresh agent on the oracle's reward
 REFERENCE_LABELS = (REFERENCE_METHOD, TRANSFER_REFERENCE)  # references in every table, figure and sentence
-PROTOCOL_SUFFIX = re.compile(r" \(protocol \d+\)$")  # the label of jobs of an older protocol in a report
 
 
-def is_reference(label: str) -> bool:
-    """Whether a label is a reference, never a learned reward: the oracle in any variant, and the transfer
-    of the oracle's reward (any source variant, any setting of its own, e.g. a shifted env), of any protocol."""
-    base = PROTOCOL_SUFFIX.sub("", label)
-    variants = (f"{REFERENCE_METHOD}[", f"{TRANSFER_REFERENCE}[", f"{TRANSFER}[{REFERENCE_METHOD}[")
-    return base in REFERENCE_LABELS or base.startswith(variants)
-
-
-ENV_OPTIONS_GROUP = re.compile(r"^(?P<base>.+)\[(?P<settings>env\.kwargs\.[^\[\]]*)\]$")  # "<label>[env.kwargs...]"
-
-
-def split_env_variant(label: str) -> tuple[str, str | None]:
-    """(the label this one differs from by env options alone, those options): ``transfer[texb][env.kwargs.m=1.2]``
-    -> (``transfer[texb]``, ``env.kwargs.m=1.2``), ``texb[env.kwargs.obs_noise_std=0.1]`` -> (``texb``, ...), the
-    protocol suffix kept on the base; (label, None) where the last settings are not all env options
-    (``texb[alpha=0.2, env.kwargs.m=1.2]``) or there are none."""
-    suffix = PROTOCOL_SUFFIX.search(label)
-    match = ENV_OPTIONS_GROUP.match(PROTOCOL_SUFFIX.sub("", label))
-    if match is None or not all(s.startswith("env.kwargs.") for s in match["settings"].split(", ")):
-        return label, None
-    return match["base"] + (suffix.group() if suffix else ""), match["settings"]
-
-
-def is_transfer(label: str) -> bool:
-    """Whether a label is a reward-transfer job's: a fresh agent on another job's frozen reward."""
-    return label.startswith(f"{TRANSFER}[")
-
-
-def named(label: str) -> str:
-    """A label as a summary sentence or ranking names it: references say so."""
-    return f"{label} (reference)" if is_reference(label) else label
+def variants_of(jobs: pd.DataFrame) -> dict[str, Variant]:
+    """label -> its ``Variant``, over rows of the jobs table: how a table keyed by label finds its fields."""
+    return dict(zip(jobs["method"], jobs[VARIANT]))
 
 
 def job_row(record: JobRecord) -> dict:
-    """One row of the jobs table (columns ``JOB_COLUMNS``): ``method`` is the label, ``algorithm`` the
-    registry name."""
+    """One row of the jobs table (columns ``JOB_COLUMNS`` and ``VARIANT``): ``method`` is the label, ``algorithm``
+    the registry name."""
     summary = record.summary
     row = {key: getattr(summary, key) for key in SUMMARY_KEYS}
     final = summary.final or {}
@@ -101,14 +73,20 @@ def job_row(record: JobRecord) -> dict:
         source=record.source.label if record.source else None,
         source_config_hash=record.source.config_hash if record.source else None,
         source_path=record.source.path if record.source else None,
+        **{VARIANT: record.variant},
     )
     return row
 
 
 def jobs_table(records: list[JobRecord]) -> pd.DataFrame:
     """One row per record, in the records' order (env, label, seed, path)."""
-    jobs = pd.DataFrame([job_row(r) for r in records], columns=list(JOB_COLUMNS))
+    jobs = pd.DataFrame([job_row(r) for r in records], columns=[*JOB_COLUMNS, VARIANT])
     return jobs.astype({"seed": int, "wall_time_s": float, **{key: float for key in REFERENCE_KEYS}})
+
+
+def learned_jobs(jobs: pd.DataFrame) -> pd.DataFrame:
+    """The learned-reward methods' rows (``Variant.is_learned``): references and transfer jobs never compete."""
+    return jobs[jobs[VARIANT].map(lambda variant: variant.is_learned).astype(bool)]
 
 
 def ok_jobs(jobs: pd.DataFrame) -> pd.DataFrame:

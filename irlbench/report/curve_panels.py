@@ -2,7 +2,7 @@
 (the paper's Figure 5); each further variant set (tuned, trained under noise, a feature ablation, the transfers
 into one env) has a panel of its own, the defaults it varies drawn faintly beside it.
 
-A label's set is what it changes from its algorithm's defaults (``headline.variant_set``); a transfer job's set
+A label's set is what it changes from its algorithm's defaults (``variant.Variant.set_name``); a transfer job's set
 is ``transfer`` plus the env options it ran under, and what it varies is its source's curve.
 """
 
@@ -19,9 +19,8 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import FuncFormatter
 
 from irlbench.algos.transfer import TRANSFER
-from irlbench.report.collect import REFERENCE_METHOD, split_env_variant
-from irlbench.report.headline import DEFAULTS, variant_set
 from irlbench.report.plots import mean_std_over_seeds, measured_metrics, paper_style, save_figure
+from irlbench.report.variant import DEFAULTS, REFERENCE_METHOD
 
 FAINT_ALPHA = 0.3
 
@@ -37,18 +36,17 @@ class Panel:
 
 
 def curve_panels(labels: pd.DataFrame, defaults: set[str]) -> list[Panel]:
-    """The panels of one env's figure. ``labels``: one row per label with ``method`` (the label), ``algorithm``
-    and ``source`` (a transfer job's source label, else None); ``defaults``: the labels whose curves can be drawn
-    faintly. The defaults set first (the learned methods and the oracle at their defaults), then the other sets
-    sorted by name."""
+    """The panels of one env's figure. ``labels``: rows of the jobs table, with ``method`` (the label),
+    ``algorithm``, ``source`` (a transfer job's source label, else None) and ``variant``; ``defaults``: the labels
+    whose curves can be drawn faintly. The defaults set first (the learned methods and the oracle at their
+    defaults), then the other sets sorted by name."""
     sets: dict[str, dict[str, str | None]] = {}
     for row in labels.drop_duplicates("method").sort_values("method").itertuples():
         if row.algorithm == TRANSFER:
-            env_options = split_env_variant(row.method)[1]
-            name = TRANSFER if env_options is None else f"{TRANSFER} [{env_options}]"
+            name = TRANSFER if row.variant.env_base is None else f"{TRANSFER} [{row.variant.env_options_text}]"
             sets.setdefault(name, {})[row.method] = row.source if row.source in defaults else None
         else:
-            name = variant_set(row.method, row.algorithm)
+            name = row.variant.set_name
             varied = None if name == DEFAULTS or row.algorithm not in defaults else row.algorithm
             sets.setdefault(name, {})[row.method] = varied
     order = sorted(sets, key=lambda name: (name != DEFAULTS, name))

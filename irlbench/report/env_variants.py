@@ -2,7 +2,7 @@
 a dynamics shift?
 
 A *variant set* is every learned-reward label trained with the same env options of its own
-(``texb[env.kwargs.obs_noise_std=0.1]``, ``collect.split_env_variant``) whose base label (``texb``) is in the
+(``texb[env.kwargs.obs_noise_std=0.1]``, ``variant.Variant.env_base``) whose base label (``texb``) is in the
 input too; references and transfer jobs are left out. For each member, on the seeds it shares with its base,
 the IQM normalized score with its 95% CI (the bootstrap of section 5) in the changed env and at the base's
 nominal settings, and the method's rank among the set's members in each (1 = highest IQM; a tie shares the
@@ -19,7 +19,8 @@ from __future__ import annotations
 import pandas as pd
 
 from irlbench.report import stats
-from irlbench.report.collect import is_reference, is_transfer, split_env_variant
+from irlbench.report.collect import variants_of
+from irlbench.report.variant import Variant, settings_text
 
 COLUMNS = [
     "env",
@@ -40,15 +41,15 @@ COLUMNS = [
 MIN_MEMBERS = 2
 
 
-def _variant_sets(labels) -> dict[str, dict[str, str]]:
-    """env options -> {variant label: base label}, for learned-reward labels trained directly."""
-    learned = {label for label in labels if not is_reference(label) and not is_transfer(label)}
-    sets: dict[str, dict[str, str]] = {}
-    for label in sorted(learned):
-        base, options = split_env_variant(label)
-        if options is not None and base in learned:
-            sets.setdefault(options, {})[label] = base
-    return {options: members for options, members in sets.items() if len(members) >= MIN_MEMBERS}
+def _variant_sets(variants: dict[str, Variant]) -> dict[str, dict[str, str]]:
+    """env options (as labels show them) -> {variant label: base label}, for learned-reward labels trained
+    directly (``variants``: label -> Variant)."""
+    learned = {variant for variant in variants.values() if variant.is_learned}
+    sets: dict[tuple, dict[str, str]] = {}
+    for variant in sorted(learned, key=lambda v: v.label):
+        if variant.env_base in learned:
+            sets.setdefault(variant.env_options, {})[variant.label] = variant.env_base.label
+    return {settings_text(options): members for options, members in sets.items() if len(members) >= MIN_MEMBERS}
 
 
 def versus_nominal(row) -> str:
@@ -66,7 +67,7 @@ def variant_table(ok: pd.DataFrame, reps: int = stats.DRAWS) -> pd.DataFrame:
     """Per env, variant set and member: scores and ranks in the changed env and nominal (module docstring)."""
     rows = []
     for env, env_jobs in ok.groupby("env", sort=True):
-        for options, members in _variant_sets(env_jobs["method"].unique()).items():
+        for options, members in _variant_sets(variants_of(env_jobs)).items():
             changed, nominal, seeds = [], [], {}
             for label, base in members.items():
                 shared = set(env_jobs.loc[env_jobs["method"] == label, "seed"]) & set(

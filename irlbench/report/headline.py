@@ -15,13 +15,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from irlbench.algos.transfer import TRANSFER
 from irlbench.report import robustness, stats
 from irlbench.report.claim_verdicts import CONFIRMED, CONTRADICTED
-from irlbench.report.collect import REFERENCE_LABELS, REFERENCE_METHOD, is_reference, named, split_env_variant
+from irlbench.report.collect import REFERENCE_LABELS, learned_jobs
 from irlbench.report.intervals import DRAWS, bootstrap_interval
+from irlbench.report.variant import DEFAULTS, Variant
 
-DEFAULTS = "defaults"
 MAX_BULLETS = 12  # the summary: one bullet per kind of statement (summary.summary_lines), at most this many kinds
 NO_TRANSFER = "no transfer job"
 NO_ROBUSTNESS = "not run"
@@ -48,16 +47,6 @@ COLUMNS = [
 ]
 
 
-def variant_set(label: str, algorithm: str) -> str:
-    """What a label changes from its algorithm's defaults (``[tuned/pendulum]``), as ``claims.variant_sets``
-    names it; ``defaults`` for none."""
-    return label[len(algorithm) :] or DEFAULTS
-
-
-def _learned(jobs: pd.DataFrame) -> pd.DataFrame:
-    return jobs[~jobs["algorithm"].isin((REFERENCE_METHOD, TRANSFER))]
-
-
 def _ranked(aggregate: pd.DataFrame, env: str, labels) -> pd.DataFrame:
     rows = aggregate[(aggregate["env"] == env) & aggregate["method"].isin(list(labels))]
     return rows.sort_values(["iqm_normalized_score", "method"], ascending=[False, True])
@@ -68,8 +57,8 @@ def headline_labels(ok: pd.DataFrame, aggregate: pd.DataFrame) -> dict[str, list
     IQM in ``aggregate``; an env without any is left out."""
     labels = {}
     for env, rows in ok.groupby("env", sort=True):
-        defaults = _learned(rows)
-        defaults = defaults[defaults["method"] == defaults["algorithm"]]["method"].unique()
+        defaults = learned_jobs(rows)
+        defaults = defaults[defaults["variant"].map(lambda variant: variant.is_default).astype(bool)]["method"].unique()
         scored = set(aggregate.loc[aggregate["env"] == env, "method"])  # labels with a normalized score
         references = [r for r in REFERENCE_LABELS if r in scored]
         if len(_ranked(aggregate, env, defaults)) or references:
@@ -98,14 +87,15 @@ def success_intervals(ok: pd.DataFrame, reps: int = DRAWS) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["env", "method", "success_rate", "ci_low", "ci_high"])
 
 
-def transfer_text(transfer_table: pd.DataFrame, env: str, label: str) -> str:
-    """The verdicts of ``transfer[<label>]`` on ``env``, in its own env and in each changed one."""
+def transfer_text(transfer_table: pd.DataFrame, env: str, source: Variant, variants: dict[str, Variant]) -> str:
+    """The verdicts of ``transfer[<source>]`` on ``env``, in its own env and in each changed one (``variants``:
+    label -> Variant of the transfer jobs)."""
     rows = transfer_table[transfer_table["env"] == env]
     parts = []
     for row in rows.itertuples():
-        base, env_options = split_env_variant(row.method)
-        if base == f"{TRANSFER}[{label}]":
-            parts.append(f"{env_options or 'same env'}: {row.verdict}")
+        variant = variants[row.method]
+        if (variant.env_base or variant) == Variant(variant.method, source=source):
+            parts.append(f"{variant.env_options_text if variant.env_base else 'same env'}: {row.verdict}")
     return "; ".join(parts) or NO_TRANSFER
 
 
@@ -139,19 +129,22 @@ def headline_table(
     transfer_table: pd.DataFrame,
     robustness_table: pd.DataFrame,
     claims_table: pd.DataFrame,
+    variants: dict[str, Variant],
     reps: int = DRAWS,
 ) -> pd.DataFrame:
     """The headline table (module docstring), columns ``COLUMNS``: per env, variant sets defaults first, rank 1
-    the best IQM of its set; the last of a set has no next-ranked label (NaN)."""
+    the best IQM of its set; the last of a set has no next-ranked label (NaN). ``variants``: label -> Variant of
+    every label of the tables (``tables.Tables.variants``)."""
     success = success_intervals(ok, reps).set_index(["env", "method"])
     rows = []
-    for env, env_jobs in _learned(ok).groupby("env", sort=True):
+    for env, env_jobs in learned_jobs(ok).groupby("env", sort=True):
         matrices = stats.score_matrices(ok[ok["env"] == env], [env])
-        sets: dict[str, list[str]] = {}
-        for label, algorithm in sorted(set(zip(env_jobs["method"], env_jobs["algorithm"]))):
-            sets.setdefault(variant_set(label, algorithm), []).append(label)
-        for name in sorted(sets, key=_set_order):
-            ranked = _ranked(aggregate, env, sets[name]).reset_index(drop=True)
+        sets: dict[tuple, list[Variant]] = {}
+        for variant in sorted(set(env_jobs["variant"]), key=lambda v: v.label):
+            sets.setdefault(variant.variant_set, []).append(variant)
+        for members in sorted(sets.values(), key=lambda members: _set_order(members[0].set_name)):
+            name = members[0].set_name
+            ranked = _ranked(aggregate, env, [v.label for v in members]).reset_index(drop=True)
             for rank, row in ranked.iterrows():
                 after = ranked.iloc[rank + 1] if rank + 1 < len(ranked) else None
                 p = (
@@ -178,7 +171,7 @@ def headline_table(
                         "p_over_next": np.nan if p is None else p.point,
                         "p_over_next_ci_low": np.nan if p is None else p.low,
                         "p_over_next_ci_high": np.nan if p is None else p.high,
-                        "transfer": transfer_text(transfer_table, env, row.method),
+                        "transfer": transfer_text(transfer_table, env, variants[row.method], variants),
                         "robustness": robustness_text(robustness_table, env, row.method),
                         "claims_confirmed": confirmed,
                         "claims_contradicted": contradicted,
@@ -228,16 +221,18 @@ def _decided(row) -> bool:
     return min(row.n_runs, row.n_runs_over) >= stats.MIN_RUNS
 
 
-def summary_bullets(aggregate: pd.DataFrame, matrix: pd.DataFrame, labels: dict[str, list[str]]) -> list[str]:
+def summary_bullets(
+    aggregate: pd.DataFrame, matrix: pd.DataFrame, labels: dict[str, list[str]], variants: dict[str, Variant]
+) -> list[str]:
     """The ranking of the defaults set per env, the clear margins and the inconclusive pairs of ``matrix``
     (``stats.probability_of_improvement_matrix`` over ``labels``), and the labels not clearly above random:
-    one bullet each, the envs joined inside it."""
+    one bullet each, the envs joined inside it (``variants``: label -> Variant)."""
     ranking, clear, unclear, few = [], [], [], []
     for env in sorted(labels):
         rows = _ranked(aggregate, env, labels[env])
         shown = [f"{r.method} {_interval(r.iqm_normalized_score, r.ci_low, r.ci_high)}" for r in rows.itertuples()]
-        learned = [text for text, label in zip(shown, rows["method"]) if not is_reference(label)]
-        references = [text for text, label in zip(shown, rows["method"]) if is_reference(label)]
+        learned = [text for text, label in zip(shown, rows["method"]) if not variants[label].is_reference]
+        references = [text for text, label in zip(shown, rows["method"]) if variants[label].is_reference]
         ranking.append(
             f"on {env}: {', '.join(learned)}" + (f"; references {', '.join(references)}" if references else "")
         )
@@ -268,22 +263,22 @@ def summary_bullets(aggregate: pd.DataFrame, matrix: pd.DataFrame, labels: dict[
         bullets.append(f"Inconclusive (P(improvement) CI contains 0.5) {'; '.join(unclear)}.")
     if few:
         bullets.append(f"No verdict (fewer than {stats.MIN_RUNS} runs on a side) {'; '.join(few)}.")
-    bullets += _random_level(aggregate)
+    bullets += _random_level(aggregate, variants)
     return bullets
 
 
-def _random_level(aggregate: pd.DataFrame) -> list[str]:
+def _random_level(aggregate: pd.DataFrame, variants: dict[str, Variant]) -> list[str]:
     """Every label whose IQM CI does not clear the random policy, in one bullet (or that every label does)."""
     rows = aggregate[aggregate["n_runs"] >= stats.MIN_RUNS]
     below = rows[rows["ci_low"] <= 0]
     few = aggregate[aggregate["n_runs"] < stats.MIN_RUNS]
-    parts = [f"{named(r.method)} on {r.env}" for r in below.itertuples()]
+    parts = [f"{variants[r.method].named()} on {r.env}" for r in below.itertuples()]
     line = (
         f"Not clearly above random (IQM CI reaches 0 or below): {', '.join(parts)}."
         if parts
         else "Every label with enough runs is clearly above random (IQM CI lower bound > 0)."
     )
     if len(few):
-        names = ", ".join(f"{named(r.method)} on {r.env}" for r in few.itertuples())
+        names = ", ".join(f"{variants[r.method].named()} on {r.env}" for r in few.itertuples())
         line += f" No verdict for {names}: fewer than {stats.MIN_RUNS} runs."
     return [line]

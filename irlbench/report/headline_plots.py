@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from irlbench.report.collect import is_reference
 from irlbench.report.plots import method_colors, paper_style, save_figure
+from irlbench.report.variant import Variant
 
 ROW_IN = 0.36  # height per label of the interval plot
 
@@ -28,12 +28,15 @@ def _intervals(ax, rows: pd.DataFrame, value: str, colors: list, xlabel: str) ->
     ax.grid(axis="y", visible=False)
 
 
-def plot_headline(env: str, scores: pd.DataFrame, success: pd.DataFrame, stem: Path) -> list[Path]:
+def plot_headline(
+    env: str, scores: pd.DataFrame, success: pd.DataFrame, stem: Path, variants: dict[str, Variant]
+) -> list[Path]:
     """IQM normalized score with its 95% CI per label of ``scores`` (aggregate rows, drawn top down in their order;
     references in grey), and beside it the mean success rate with its CI where ``success``
-    (``headline.success_intervals`` rows) has one."""
-    palette = method_colors(list(scores["method"]))
-    colors = [(0.6, 0.6, 0.6) if is_reference(m) else palette[m] for m in scores["method"]]
+    (``headline.success_intervals`` rows) has one; ``variants``: label -> Variant."""
+    shown = [variants[m] for m in scores["method"]]
+    palette = method_colors(shown)
+    colors = [(0.6, 0.6, 0.6) if v.is_reference else palette[v.label] for v in shown]
     success = success.set_index("method").reindex(scores["method"]).reset_index()
     with_success = success["success_rate"].notna().any()
     with paper_style():

@@ -16,7 +16,7 @@ import torch
 
 from irlbench.demos import Rerecording, job_demonstrations
 from irlbench.report.paths import readable
-from irlbench.report.variant import source_variant, transfer_label, variant_label
+from irlbench.report.variant import Variant, job_variant, source_variant, transfer_variant
 from irlbench.robustness import FILENAME as ROBUSTNESS
 from irlbench.summary import JobSummary, find_job_dirs
 
@@ -34,9 +34,13 @@ VECNORMALIZE = "vecnormalize.pkl"
 class SourceRef:
     """What a transfer job's ``method_details["source"]`` says of the job whose reward it trains on."""
 
-    label: str  # the source's variant label (``variant.source_variant``)
+    variant: Variant  # the source's (``variant.source_variant``)
     config_hash: str | None
     path: str | None  # as recorded by the transfer job
+
+    @property
+    def label(self) -> str:
+        return self.variant.label
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +50,7 @@ class JobRecord:
 
     path: Path  # the job folder, resolved
     summary: JobSummary
-    label: str  # the variant label every table groups by (``variant.variant_label``, ``transfer_label``)
+    variant: Variant  # what every table groups by (``variant.job_variant``, ``transfer_variant``)
     source: SourceRef | None  # transfer jobs only
     metrics: pd.DataFrame  # metrics.csv: one row per evaluation
     reward: torch.jit.ScriptModule | None  # reward.pt, in float64 (recovery.py says why): [B, obs_dim] -> [B]
@@ -56,6 +60,11 @@ class JobRecord:
     policy: Path | None  # policy.zip, for replays (pictures)
     vecnormalize: Path | None  # vecnormalize.pkl, beside the policy when it was trained with one
     robustness: pd.DataFrame | None  # robustness.csv (python -m irlbench.robustness): the policy under perturbations
+
+    @property
+    def label(self) -> str:
+        """The variant's label, for display."""
+        return self.variant.label
 
     @property
     def ok(self) -> bool:
@@ -99,17 +108,17 @@ def load_record(job_dir: Path) -> JobRecord:
     job_dir = Path(job_dir).resolve()
     summary = JobSummary.load(job_dir)
     recorded = summary.method_details.get("source")
-    label = variant_label(summary.method, summary.overrides)
+    variant = job_variant(summary.method, summary.overrides)
     source = None
     if recorded is not None:
         source = SourceRef(source_variant(recorded), recorded.get("config_hash"), recorded.get("path"))
-        label = transfer_label(source.label, summary.overrides)
+        variant = transfer_variant(source.variant, summary.overrides)
     reward_path = job_dir / REWARD
     has_reward = reward_path.is_file()
     return JobRecord(
         path=job_dir,
         summary=summary,
-        label=label,
+        variant=variant,
         source=source,
         metrics=_metrics(job_dir),
         reward=torch.jit.load(str(reward_path)).double() if has_reward else None,
@@ -133,7 +142,7 @@ def protocol_labelled(records: list[JobRecord]) -> list[JobRecord]:
     return [
         r
         if r.summary.protocol_version == newest
-        else replace(r, label=f"{r.label} (protocol {r.summary.protocol_version})")
+        else replace(r, variant=replace(r.variant, protocol=r.summary.protocol_version))
         for r in records
     ]
 

@@ -239,7 +239,7 @@ def render_markdown(tables: Tables, title: str, sweep_dirs: list[Path], command:
         min_interval_runs=stats.MIN_INTERVAL_RUNS,
         picture_methods=pictures.PICTURE_METHODS,
         pictures=figures["pictures"],
-        robustness_lines=robustness.half_score_lines(tables.robustness),
+        robustness_lines=robustness.half_score_lines(tables.robustness, tables.variants),
         env_variant_lines=env_variants.summary_lines(tables.env_variants),
         half=robustness.HALF,
     )

@@ -21,10 +21,10 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from irlbench.envs import ENVS, Landscape
-from irlbench.report.collect import is_reference, split_env_variant
 from irlbench.report.recovery import evaluate_reward, true_reward
 from irlbench.report.robustness import NOMINAL, is_expert, nominal_x, perturbation_order
 from irlbench.report.stats import sample_std
+from irlbench.report.variant import Variant
 
 if TYPE_CHECKING:
     from irlbench.report.load import JobRecord
@@ -57,13 +57,13 @@ def save_figure(fig: Figure, stem: Path) -> list[Path]:
     return paths
 
 
-def method_colors(methods: list[str]) -> dict[str, tuple]:
-    """A stable colour per method (sorted names), the oracle and its transfer in black; a variant in env options
-    alone (a shifted or noisy env, ``collect.split_env_variant``) in the colour of its base label."""
-    key = {m: split_env_variant(m)[0] for m in methods}
-    learned = sorted({key[m] for m in methods if not is_reference(m)})
+def method_colors(variants: list[Variant]) -> dict[str, tuple]:
+    """label -> a stable colour per variant (sorted labels), the oracle and its transfer in black; a variant in env
+    options alone (a shifted or noisy env, ``Variant.env_base``) in the colour of its base."""
+    key = {v: v.env_base or v for v in variants}
+    learned = sorted({key[v] for v in variants if not v.is_reference}, key=lambda v: v.label)
     colors = dict(zip(learned, sns.color_palette("colorblind", max(len(learned), 1))))
-    return {m: (0.0, 0.0, 0.0) if is_reference(m) else colors[key[m]] for m in methods}
+    return {v.label: (0.0, 0.0, 0.0) if v.is_reference else colors[key[v]] for v in variants}
 
 
 def mean_std_over_seeds(curves: pd.DataFrame, value: str = "eval_return_mean") -> pd.DataFrame:
@@ -174,14 +174,14 @@ def _draw_landscapes(fig: Figure, axes, fields: list, landscape: Landscape, shap
     fig.colorbar(image, ax=list(axes), label="normalized reward", fraction=0.03, pad=0.02)
 
 
-def plot_robustness(env: str, table: pd.DataFrame, stem: Path) -> list[Path]:
+def plot_robustness(env: str, table: pd.DataFrame, stem: Path, variants: dict[str, Variant]) -> list[Path]:
     """One panel per perturbation of ``table`` (``report.robustness.robustness_table`` rows of ``env``): IQM
     score on the nominal scale vs level, 95% CI bars; the nominal level is x = 0 (noise) or 1 (dynamics);
     references black (oracle dashed), the expert grey dotted, an env variant hollow in its base's colour."""
     nominal = table[table["perturbation"] == NOMINAL]
     shifted = table[table["perturbation"] != NOMINAL]
     panels = sorted(shifted["perturbation"].unique(), key=perturbation_order)
-    colors = method_colors([m for m in table["method"].unique() if not is_expert(m)])
+    colors = method_colors([variants[m] for m in table["method"].unique() if not is_expert(variants[m])])
     with paper_style():
         fig = Figure(figsize=(2.6 * len(panels) + 1.8, 3.0), layout="constrained")
         axes = fig.subplots(1, len(panels), sharey=True, squeeze=False)[0]
@@ -192,16 +192,17 @@ def plot_robustness(env: str, table: pd.DataFrame, stem: Path) -> list[Path]:
             for method, per_method in rows.groupby("method", sort=True):
                 per_method = per_method.sort_values("level")
                 score = per_method["iqm_score"]
-                expert = is_expert(method)
+                variant = variants[method]
+                expert = is_expert(variant)
                 ax.errorbar(
                     per_method["level"],
                     score,
                     yerr=[score - per_method["ci_low"], per_method["ci_high"] - score],
                     color="0.4" if expert else colors[method],
-                    ls=":" if expert else "--" if is_reference(method) else "-",
+                    ls=":" if expert else "--" if variant.is_reference else "-",
                     marker="o",
                     ms=3,
-                    mfc="white" if split_env_variant(method)[1] else None,  # its base's colour: hollow tells apart
+                    mfc="white" if variant.env_base else None,  # its base's colour: hollow tells apart
                     lw=1.3,
                     capsize=2,
                     label=f"{method} (n={per_method['n_runs'].max()})",

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import re
 import shlex
 import subprocess
 import sys
@@ -22,11 +23,15 @@ import pandas as pd
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.errors import InputError
-from irlbench.report.collect import is_reference, is_transfer, split_env_variant
+from irlbench.report.variant import REFERENCE_METHOD
 
 # Transfer jobs were labelled frozen[<source>] until e4dbc4c renamed the method; older revisions are read
 # under today's name so that the same jobs pair up.
 LEGACY_PREFIXES = {"frozen[": f"{TRANSFER}["}
+# A committed aggregate.csv holds labels only (a Variant's fields are never written), and the one of an older
+# revision cannot be rebuilt: this module alone reads what a job is back from its label.
+PROTOCOL_SUFFIX = re.compile(r" \(protocol \d+\)$")
+ENV_OPTIONS_GROUP = re.compile(r"^(?P<base>.+)\[(?P<settings>env\.kwargs\.[^\[\]]*)\]$")  # "<label>[env.kwargs...]"
 FAMILY_TRAINED, FAMILY_TRANSFER, FAMILY_REFERENCE = "trained", "transfer", "reference"
 COLUMNS = ("iqm_normalized_score", "ci_low", "ci_high", "n_runs", "protocol", "rank")
 
@@ -54,13 +59,28 @@ def _renamed(label: str) -> str:
     return label
 
 
+def _is_reference(label: str) -> bool:
+    """The oracle in any variant, and the transfer of the oracle's reward (``Variant.is_reference``)."""
+    base = PROTOCOL_SUFFIX.sub("", label)
+    heads = (f"{REFERENCE_METHOD}[", f"{TRANSFER}[{REFERENCE_METHOD}]", f"{TRANSFER}[{REFERENCE_METHOD}[")
+    return base == REFERENCE_METHOD or base.startswith(heads)
+
+
+def _env_options(label: str) -> str | None:
+    """The env options a label differs by from its base alone (``Variant.env_base``), as the label shows them."""
+    match = ENV_OPTIONS_GROUP.match(PROTOCOL_SUFFIX.sub("", label))
+    if match is None or not all(s.startswith("env.kwargs.") for s in match["settings"].split(", ")):
+        return None
+    return match["settings"]
+
+
 def family(label: str) -> str:
     """Trained directly or by transfer, and in which env: a shifted transfer or a noisy training run is
     ranked against its own kind only ("transfer in env.kwargs.m=1.2"), never among the nominal ones."""
-    if is_reference(label):
+    if _is_reference(label):
         return FAMILY_REFERENCE
-    kind = FAMILY_TRANSFER if is_transfer(label) else FAMILY_TRAINED
-    env_options = split_env_variant(label)[1]
+    kind = FAMILY_TRANSFER if label.startswith(f"{TRANSFER}[") else FAMILY_TRAINED
+    env_options = _env_options(label)
     return kind if env_options is None else f"{kind} in {env_options}"
 
 

@@ -21,9 +21,8 @@ from typing import TYPE_CHECKING
 import pandas as pd
 
 from irlbench.report import stats
-from irlbench.report.collect import is_reference
 from irlbench.report.intervals import DRAWS, bootstrap_interval
-from irlbench.report.variant import variant_label
+from irlbench.report.variant import Variant, job_variant
 from irlbench.robustness import NOISE_OPTIONS, NOMINAL
 
 if TYPE_CHECKING:
@@ -46,32 +45,33 @@ COLUMNS = [
 ]
 
 
-def expert_label(record: JobRecord) -> str:
+def expert_variant(record: JobRecord) -> Variant:
     """``expert``, plus the job's own env options (``expert[env.kwargs.obs_noise_std=0.03]``): the expert
     under other nominal options is another reference level, never pooled."""
     env_options = [o for o in record.summary.overrides if o.lstrip("+~").startswith("env.")]
-    return variant_label(EXPERT, env_options)
+    return job_variant(EXPERT, env_options)
 
 
-def is_expert(label: str) -> bool:
-    """The scripted expert's label, in any variant (``expert_label``)."""
-    return label == EXPERT or label.startswith(f"{EXPERT}[")
+def is_expert(variant: Variant) -> bool:
+    """The scripted expert, in any variant (``expert_variant``)."""
+    return variant.method == EXPERT
 
 
-def is_robustness_reference(label: str) -> bool:
-    """The oracle (``collect.is_reference``) and the expert, in any variant."""
-    return is_reference(label) or is_expert(label)
+def variants(records: list[JobRecord]) -> dict[str, Variant]:
+    """label -> Variant of every label the robustness tables of ``records`` hold: the agents' and the experts'."""
+    return {v.label: v for r in records if r.robustness is not None for v in (r.variant, expert_variant(r))}
 
 
-def _named(label: str) -> str:
-    return f"{label} (reference)" if is_robustness_reference(label) else label
+def _named(variant: Variant) -> str:
+    """The oracle (``Variant.is_reference``) and the expert, in any variant, are references."""
+    return f"{variant.label} (reference)" if variant.is_reference or is_expert(variant) else variant.label
 
 
 def _job_scores(record: JobRecord) -> pd.DataFrame:
     table = record.robustness
     nominal = table[table["perturbation"] == NOMINAL].set_index("policy")["return_mean"]
     frames = []
-    for policy, label in (("agent", record.label), (EXPERT, expert_label(record))):
+    for policy, label in (("agent", record.label), (EXPERT, expert_variant(record).label)):
         rows = table[table["policy"] == policy]
         frames.append(
             pd.DataFrame(
@@ -183,22 +183,21 @@ def half_score(rows: pd.DataFrame) -> HalfScore | None:
     return HalfScore(base.iqm_score, base.n_runs, lost, kept)
 
 
-def half_score_lines(table: pd.DataFrame) -> list[str]:
-    """Per env and method, the levels where it loses half its nominal score (module docstring)."""
+def half_score_lines(table: pd.DataFrame, variants: dict[str, Variant]) -> list[str]:
+    """Per env and method, the levels where it loses half its nominal score (module docstring); ``variants``:
+    label -> Variant (``variants``)."""
     lines = []
     for (env, method), rows in table.groupby(["env", "method"], sort=True):
-        result = half_score(rows)
+        result, name = half_score(rows), _named(variants[method])
         if result is None:
             continue
         if result.no_statement:
-            lines.append(f"{_named(method)} on {env}: no statement ({result.no_statement}).")
+            lines.append(f"{name} on {env}: no statement ({result.no_statement}).")
             continue
         lost, kept = result.lost, result.kept
         where = f"loses half at {', '.join(lost)}" if lost else "keeps more than half at every level of the grid"
         rest = f"; keeps more than half at {', '.join(kept)}" if lost and kept else ""
-        lines.append(
-            f"{_named(method)} on {env} (nominal IQM score {result.nominal_iqm:.2f}, n={result.n_runs}): {where}{rest}."
-        )
+        lines.append(f"{name} on {env} (nominal IQM score {result.nominal_iqm:.2f}, n={result.n_runs}): {where}{rest}.")
     return lines
 
 

@@ -11,7 +11,7 @@ import pandas as pd
 from rliable import metrics
 from scipy import stats as scipy_stats
 
-from irlbench.report.collect import is_reference
+from irlbench.report.collect import variants_of
 from irlbench.report.intervals import DRAWS, bootstrap_interval
 
 TARGET_METHOD = "texb"
@@ -144,7 +144,7 @@ def aggregate_iqm(ok: pd.DataFrame, reps: int = DRAWS) -> pd.DataFrame:
 def probability_of_improvement(ok: pd.DataFrame, target: str = TARGET_METHOD, reps: int = DRAWS) -> pd.DataFrame:
     """P(target > other) on normalized scores (Mann-Whitney, averaged over envs) with 95% CIs (``intervals``),
     for every other method (the references included, marked as such)."""
-    rows = []
+    rows, variants = [], variants_of(ok)
     for scope, envs in _scopes(ok):
         matrices = score_matrices(ok, envs)
         if target not in matrices:
@@ -158,7 +158,7 @@ def probability_of_improvement(ok: pd.DataFrame, target: str = TARGET_METHOD, re
                     "env": scope,
                     "method": target,
                     "over": other,
-                    "over_is_reference": is_reference(other),
+                    "over_is_reference": variants[other].is_reference,
                     "n_runs": matrices[target].shape[0],
                     "n_runs_over": matrix.shape[0],
                     "probability_of_improvement": interval.point,

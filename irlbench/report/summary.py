@@ -9,24 +9,20 @@ import pandas as pd
 
 from irlbench.evaluation import PROTOCOL_VERSION
 from irlbench.report import env_variants, headline, provenance, stats, transfer
-from irlbench.report.collect import is_reference, is_transfer, named, ok_jobs
+from irlbench.report.collect import ok_jobs
 from irlbench.report.tables import Tables
+from irlbench.report.variant import Variant
 from irlbench.summary import STATUSES
 
 
-def _names(labels) -> str:
-    return ", ".join(named(label) for label in labels)
-
-
-def _learning(labels: pd.Series) -> pd.Series:
-    """Which labels are learned-reward methods trained directly: neither references nor transfer jobs."""
-    return ~labels.map(is_reference) & ~labels.map(is_transfer)
-
-
-def _untrained_level(env: str, aggregate: pd.DataFrame, curve_table: pd.DataFrame) -> list[str]:
+def _untrained_level(
+    env: str, aggregate: pd.DataFrame, curve_table: pd.DataFrame, variants: dict[str, Variant]
+) -> list[str]:
     """Where each learned-reward method ends against the untrained policy: the range of the score at step 0
-    over the learned-reward methods' jobs, and the methods whose final IQM does not rise above its top."""
-    curves = curve_table[(curve_table["env"] == env) & _learning(curve_table["method"])].dropna(
+    over the learned-reward methods' jobs, and the methods whose final IQM does not rise above its top
+    (``variants``: label -> Variant)."""
+    learning = curve_table["method"].map(lambda label: variants[label].is_learned).astype(bool)
+    curves = curve_table[(curve_table["env"] == env) & learning].dropna(
         subset=["initial_score_min", "initial_score_max"]
     )
     if curves.empty:
@@ -39,14 +35,13 @@ def _untrained_level(env: str, aggregate: pd.DataFrame, curve_table: pd.DataFram
         f"{low:.2f} to {high:.2f}; "
     )
     if stuck:
-        return [line + f"final IQM at or below {high:.2f}: {_names(stuck)}."]
+        return [line + f"final IQM at or below {high:.2f}: {', '.join(variants[s].named() for s in stuck)}."]
     return [line + "every learned-reward method's final IQM is above it."]
 
 
-def _recovery_summary(reward_recovery: pd.DataFrame) -> list[str]:
-    uniform = reward_recovery[
-        (reward_recovery["state_set"] == "uniform") & ~reward_recovery["method"].map(is_reference)
-    ].dropna(subset=["epic_mean"])
+def _recovery_summary(reward_recovery: pd.DataFrame, variants: dict[str, Variant]) -> list[str]:
+    reference = reward_recovery["method"].map(lambda label: variants[label].is_reference).astype(bool)
+    uniform = reward_recovery[(reward_recovery["state_set"] == "uniform") & ~reference].dropna(subset=["epic_mean"])
     lines = []
     for env, rows in uniform.groupby("env", sort=True):
         best = rows.sort_values("epic_mean").iloc[0]
@@ -112,15 +107,19 @@ def _one_bullet(lines: list[str]) -> list[str]:
 def summary_lines(tables: Tables) -> list[str]:
     """The text summary, produced from the tables (no hand-written claims): one bullet per kind of statement,
     every env and label inside it, so there are never more than ``headline.MAX_BULLETS``."""
-    jobs, problems = tables.jobs, tables.problems
+    jobs, problems, variants = tables.jobs, tables.problems, tables.variants
     counts = jobs["status"].value_counts()
     shown = [s for s in STATUSES if s != "interrupted" or counts.get(s, 0)]  # interrupted: only where some are
     lines = [f"{len(jobs)} jobs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in shown) + "."]
-    lines += headline.summary_bullets(tables.aggregate, tables.improvement_matrix, tables.headline_labels)
-    envs = sorted(tables.headline_labels)
-    lines += _one_bullet([line for env in envs for line in _untrained_level(env, tables.aggregate, tables.curve_stats)])
-    lines += _one_bullet(_recovery_summary(tables.reward_recovery))
-    lines += transfer.summary_lines(tables.transfer)
+    lines += headline.summary_bullets(tables.aggregate, tables.improvement_matrix, tables.headline_labels, variants)
+    untrained = [
+        line
+        for env in sorted(tables.headline_labels)
+        for line in _untrained_level(env, tables.aggregate, tables.curve_stats, variants)
+    ]
+    lines += _one_bullet(untrained)
+    lines += _one_bullet(_recovery_summary(tables.reward_recovery, variants))
+    lines += transfer.summary_lines(tables.transfer, variants)
     lines += _one_bullet(env_variants.summary_lines(tables.env_variants))
     if len(problems):
         shown = [f"{j.method} on {j.env}, seed {j.seed} ({j.status})" for j in problems.itertuples()]

@@ -23,6 +23,7 @@ from irlbench.report import (
 )
 from irlbench.report.collect import curves_table, jobs_table, ok_jobs
 from irlbench.report.load import JobRecord
+from irlbench.report.variant import Variant
 
 PROBLEM_COLUMNS = ["method", "env", "seed", "status", "diverged_at_timestep", "error", "path"]
 
@@ -50,6 +51,7 @@ class Tables:
     target: str  # the method whose probability of improvement over the others is reported
     headline_labels: dict[str, list[str]]  # per env: the defaults set and the references (headline.headline_labels)
     improvement_matrix: pd.DataFrame  # P(row > column) over headline_labels (stats.probability_of_improvement_matrix)
+    variants: dict[str, Variant]  # label -> Variant of every label a table holds: the jobs' and the experts'
     headline: pd.DataFrame | None = None  # the first screen's table (headline.headline_table), from the tables above
 
     @property
@@ -98,6 +100,9 @@ def compute_tables(
         target=target,
         headline_labels=headline_labels,
         improvement_matrix=stats.probability_of_improvement_matrix(ok, headline_labels, reps),
+        variants={**robustness.variants(records), **{r.label: r.variant for r in records}},
     )
-    tables.headline = headline.headline_table(ok, aggregate, tables.transfer, tables.robustness, tables.claims, reps)
+    tables.headline = headline.headline_table(
+        ok, aggregate, tables.transfer, tables.robustness, tables.claims, tables.variants, reps
+    )
     return tables

@@ -17,11 +17,12 @@ import pandas as pd
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.report import stats
-from irlbench.report.collect import JOB_COLUMNS, job_row, named
+from irlbench.report.collect import JOB_COLUMNS, VARIANT, job_row
 from irlbench.report.load import source_records
 
 if TYPE_CHECKING:
     from irlbench.report.load import JobRecord
+    from irlbench.report.variant import Variant
 
 COLUMNS = [
     "env",
@@ -48,8 +49,11 @@ def source_jobs(records: list[JobRecord]) -> pd.DataFrame:
     """The finished source job of each finished transfer job (``load.source_records``), as rows of the jobs
     table labelled with the transfer's label."""
     transfers = {str(r.path): r for r in records if r.ok and r.source is not None}
-    rows = [{**job_row(source), "method": transfers[path].label} for path, source in source_records(records).items()]
-    sources = pd.DataFrame(rows, columns=list(JOB_COLUMNS))
+    rows = [
+        {**job_row(source), "method": transfers[path].label, VARIANT: transfers[path].variant}
+        for path, source in source_records(records).items()
+    ]
+    sources = pd.DataFrame(rows, columns=[*JOB_COLUMNS, VARIANT])
     return sources.drop_duplicates(["method", "config_hash"]).reset_index(drop=True)
 
 
@@ -87,9 +91,9 @@ def transfer_table(ok: pd.DataFrame, sources: pd.DataFrame, reps: int = stats.DR
     return table[COLUMNS]
 
 
-def summary_lines(table: pd.DataFrame) -> list[str]:
+def summary_lines(table: pd.DataFrame, variants: dict[str, Variant]) -> list[str]:
     """The transfer part of the generated summary, one bullet: which rewards transfer, which do not, which fall below
-    their score while learning (the module's verdict rule)."""
+    their score while learning (the module's verdict rule); ``variants``: label -> Variant."""
     if table.empty:
         return ["No reward-transfer jobs (python -m irlbench.transfer <sweep>): no statement on reward transfer."]
     parts = []
@@ -100,6 +104,10 @@ def summary_lines(table: pd.DataFrame) -> list[str]:
             ("below the score while learning", rows["versus_learning"].str.startswith("below")),
             (f"no verdict (fewer than {stats.MIN_RUNS} runs)", rows["verdict"].str.startswith("no verdict")),
         ]
-        said = [f"{name}: {', '.join(map(named, rows.loc[which, 'method']))}" for name, which in kinds if which.any()]
+        said = [
+            f"{name}: {', '.join(variants[label].named() for label in rows.loc[which, 'method'])}"
+            for name, which in kinds
+            if which.any()
+        ]
         parts.append(f"{'over all envs' if env == stats.ALL_ENVS else f'on {env}'}: {'; '.join(said)}")
     return [f"Reward transfer (fresh agents on the frozen reward, section 6) {'; '.join(parts)}."]
