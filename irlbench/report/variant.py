@@ -16,12 +16,6 @@ from irlbench.report.defaults import restates_default
 TRANSFER_KEYS = ("transfer", "method.reward")  # which source a transfer job trains on: its label says it instead
 IDENTITY_KEYS = ("method", "env", "seed", "experiment")  # what a job is, reported in their own columns
 SHORT_PREFIXES = ("method.", "demos.")  # shown without their group: texb[alpha=0.2]
-
-
-def _changes_results(key: str) -> bool:
-    return not any(key == neutral or key.startswith(neutral + ".") for neutral in RESULT_NEUTRAL_KEYS)
-
-
 DEFAULTS = "defaults"  # the variant set of no config option and no setting
 ENV_OPTION_PREFIX = "env.kwargs."  # a setting of the env itself: a shifted or noisy env (``Variant.env_options``)
 REFERENCE_METHOD = "oracle"  # PPO on the true reward: a reference level, not a baseline
@@ -114,6 +108,10 @@ class Variant:
 def settings_text(settings: tuple[Setting, ...]) -> str:
     """Settings as a label shows them: ``env.kwargs.m=1.2, env.kwargs.obs_noise_std=0.1``."""
     return ", ".join(f"{k}={v}" for k, v in settings)
+
+
+def _changes_results(key: str) -> bool:
+    return not any(key == neutral or key.startswith(neutral + ".") for neutral in RESULT_NEUTRAL_KEYS)
 
 
 def _variant(method: str, overrides: list[str], name: str | None = None, source: Variant | None = None) -> Variant:
