@@ -9,9 +9,9 @@ bash multirun_scripts/archive_sweep.sh multirun/overhead-"${EXPERIMENT:-quick}" 
 python - "reports/data/overhead-${EXPERIMENT:-quick}" <<'PY'
 import sys
 from pathlib import Path
-from irlbench.report.collect import ok_jobs
-from irlbench.report.load import load_jobs
-jobs = ok_jobs(load_jobs([Path(sys.argv[1])]))
+from irlbench.report.collect import jobs_table, ok_jobs
+from irlbench.report.load import load_records
+jobs = ok_jobs(jobs_table(load_records([Path(sys.argv[1])])))
 median = jobs.groupby("method")["wall_time_s"].median()
 print(jobs[["method", "seed", "wall_time_s"]].to_string(index=False))
 print(f"median wall time: oracle {median['oracle']:.1f} s, texb {median['texb']:.1f} s, "
