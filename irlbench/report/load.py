@@ -1,7 +1,7 @@
 """Reading jobs: every job folder below the sweep folders, loaded once into a typed ``JobRecord``.
 
 This is the only module of the report that opens a job's files; every table is a function of the
-records (``build.compute_tables``). Folder names are never parsed (Hydra's override_dirname is not a
+records (``tables.compute_tables``). Folder names are never parsed (Hydra's override_dirname is not a
 stable format): what a job is comes from its ``summary.json`` (``irlbench.summary.JobSummary``).
 """
 
@@ -15,8 +15,8 @@ import pandas as pd
 import torch
 
 from irlbench.demos import Rerecording, job_demonstrations
-from irlbench.report.collect import jobs_table, source_variant, transfer_label, variant_label
 from irlbench.report.paths import readable
+from irlbench.report.variant import Variant, job_variant, source_variant, transfer_variant
 from irlbench.robustness import FILENAME as ROBUSTNESS
 from irlbench.summary import JobSummary, find_job_dirs
 
@@ -34,9 +34,13 @@ VECNORMALIZE = "vecnormalize.pkl"
 class SourceRef:
     """What a transfer job's ``method_details["source"]`` says of the job whose reward it trains on."""
 
-    label: str  # the source's variant label (``collect.source_variant``)
+    variant: Variant  # the source's (``variant.source_variant``)
     config_hash: str | None
     path: str | None  # as recorded by the transfer job
+
+    @property
+    def label(self) -> str:
+        return self.variant.label
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +50,7 @@ class JobRecord:
 
     path: Path  # the job folder, resolved
     summary: JobSummary
-    label: str  # the variant label every table groups by (``collect.variant_label``, ``transfer_label``)
+    variant: Variant  # what every table groups by (``variant.job_variant``, ``transfer_variant``)
     source: SourceRef | None  # transfer jobs only
     metrics: pd.DataFrame  # metrics.csv: one row per evaluation
     reward: torch.jit.ScriptModule | None  # reward.pt, in float64 (recovery.py says why): [B, obs_dim] -> [B]
@@ -56,6 +60,11 @@ class JobRecord:
     policy: Path | None  # policy.zip, for replays (pictures)
     vecnormalize: Path | None  # vecnormalize.pkl, beside the policy when it was trained with one
     robustness: pd.DataFrame | None  # robustness.csv (python -m irlbench.robustness): the policy under perturbations
+
+    @property
+    def label(self) -> str:
+        """The variant's label, for display."""
+        return self.variant.label
 
     @property
     def ok(self) -> bool:
@@ -99,17 +108,17 @@ def load_record(job_dir: Path) -> JobRecord:
     job_dir = Path(job_dir).resolve()
     summary = JobSummary.load(job_dir)
     recorded = summary.method_details.get("source")
-    label = variant_label(summary.method, summary.overrides)
+    variant = job_variant(summary.method, summary.overrides)
     source = None
     if recorded is not None:
         source = SourceRef(source_variant(recorded), recorded.get("config_hash"), recorded.get("path"))
-        label = transfer_label(source.label, summary.overrides)
+        variant = transfer_variant(source.variant, summary.overrides)
     reward_path = job_dir / REWARD
     has_reward = reward_path.is_file()
     return JobRecord(
         path=job_dir,
         summary=summary,
-        label=label,
+        variant=variant,
         source=source,
         metrics=_metrics(job_dir),
         reward=torch.jit.load(str(reward_path)).double() if has_reward else None,
@@ -133,7 +142,7 @@ def protocol_labelled(records: list[JobRecord]) -> list[JobRecord]:
     return [
         r
         if r.summary.protocol_version == newest
-        else replace(r, label=f"{r.label} (protocol {r.summary.protocol_version})")
+        else replace(r, variant=replace(r.variant, protocol=r.summary.protocol_version))
         for r in records
     ]
 
@@ -141,11 +150,6 @@ def protocol_labelled(records: list[JobRecord]) -> list[JobRecord]:
 def load_records(sweep_dirs: list[Path]) -> list[JobRecord]:
     """Every job below ``sweep_dirs``, each once (``protocol_labelled``), sorted by env, label, seed and path."""
     return sorted(protocol_labelled([load_record(d) for d in find_job_dirs(sweep_dirs)]), key=_sort_key)
-
-
-def load_jobs(sweep_dirs: list[Path]) -> pd.DataFrame:
-    """The jobs table (``collect.jobs_table``) of every job below ``sweep_dirs``."""
-    return jobs_table(load_records(sweep_dirs))
 
 
 def source_records(records: list[JobRecord]) -> dict[str, JobRecord]:
