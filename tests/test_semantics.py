@@ -26,6 +26,7 @@ from irlbench.demos import Demonstrations
 from irlbench.report.stats import iqm, normalized_score, probability_of_improvement
 from irlbench.rewards import RelabelRewardVecEnv
 from irlbench.rollouts import Episode
+from tests.helpers import with_variants
 
 
 def demonstrations(observations) -> Demonstrations:
@@ -249,7 +250,7 @@ def test_probability_of_improvement_is_mann_whitney_over_pairs_with_ties_as_half
             rows += [
                 {"env": env, "method": method, "seed": seed, "final_return": ret} for seed, ret in enumerate(returns)
             ]
-    ok = pd.DataFrame(rows).assign(random_return_mean=-2.0, expert_return_mean=8.0)
+    ok = with_variants(pd.DataFrame(rows).assign(random_return_mean=-2.0, expert_return_mean=8.0))
     table = probability_of_improvement(ok, target="texb", reps=10).set_index("env")
     # env a: texb (0.9, 0.5, 0.3) vs gail (0.5, 0.1): 0.9 wins 2; 0.5 ties 0.5 (1/2) and wins 0.1 (1);
     #        0.3 loses to 0.5, wins 0.1 (1): U = 2 + 1.5 + 1 = 4.5 of 3 * 2 = 6 pairs -> 0.75
