@@ -324,6 +324,7 @@ def test_smoke_runs_on_tiago_push(cli, method):
 # --- irlbench.perf's push measurements --------------------------------------------------------------
 
 
+@pytest.mark.needs_tiago_model  # perf reports a missing model as one line and exit 2, not an exception
 def test_perf_measures_the_push_expert_on_the_evaluators_episodes(capsys):
     from irlbench import perf
 
@@ -333,6 +334,7 @@ def test_perf_measures_the_push_expert_on_the_evaluators_episodes(capsys):
     assert "  seed 3: success 1.00 (1/1)" in out  # episode 1,003,000, which the expert pushes home
 
 
+@pytest.mark.needs_tiago_model  # perf reports a missing model as one line and exit 2, not an exception
 def test_perf_times_push_against_reach_in_one_run(capsys):
     from irlbench import perf
 
