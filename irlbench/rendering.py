@@ -91,9 +91,12 @@ def gl_backend() -> str:
     )
 
 
+ACTORS = ("policy", "expert")  # what a replay renders: the job's final policy, or the env's scripted expert
+
+
 @dataclass
 class JobReplay:
-    """Frames of a job's final policy on its first evaluation episode."""
+    """Frames of a job's final policy (or of the env's scripted expert) on the job's first evaluation episode."""
 
     frames: list[np.ndarray]
     steps: list[int]  # the env step of each frame (0: the reset state)
@@ -101,20 +104,23 @@ class JobReplay:
     success: bool | None  # info["is_success"] at the last step; None where the env reports none
 
 
-def replay_job(job_dir: Path, n_frames: int) -> JobReplay:
-    """Replays a finished job's final policy (``evaluation.saved_policy``) on its evaluation episode 0 (as
-    in every evaluation of the job, under the job's evaluation protocol), rendering ``n_frames`` frames
-    evenly over the episode, at the env's picture settings, in a child process under ``gl_backend()``.
+def replay_job(job_dir: Path, n_frames: int, actor: str = "policy") -> JobReplay:
+    """Replays a finished job's final policy (``evaluation.saved_policy``), or with ``actor="expert"`` the
+    env's scripted expert, on the job's evaluation episode 0 (as in every evaluation of the job, under the
+    job's evaluation protocol), rendering ``n_frames`` frames evenly over the episode, at the env's picture
+    settings, in a child process under ``gl_backend()``.
 
     Raises ``RenderUnavailableError`` (one line) where no backend works or the child fails to render or
     dies; ``RuntimeError`` where the child fails otherwise.
     """
+    if actor not in ACTORS:
+        raise ValueError(f"actor must be one of {ACTORS}, got {actor!r}")
     backend = gl_backend()
     with tempfile.TemporaryDirectory(prefix="irlbench-replay-") as tmp:
         out = Path(tmp) / "replay.npz"
         try:
             child = _run_child(
-                ["-m", "irlbench.rendering", str(job_dir), str(n_frames), str(out)], backend, RENDER_TIMEOUT_S
+                ["-m", "irlbench.rendering", str(job_dir), str(n_frames), str(out), actor], backend, RENDER_TIMEOUT_S
             )
         except subprocess.TimeoutExpired:
             raise RenderUnavailableError(
@@ -156,31 +162,38 @@ def _last_line(text: str) -> str:
     return lines[-1].strip() if lines else "no message"
 
 
-def _replay_in_this_process(job_dir: Path, n_frames: int) -> JobReplay:
+def _replay_in_this_process(job_dir: Path, n_frames: int, actor: str) -> JobReplay:
     config = OmegaConf.to_container(OmegaConf.load(job_dir / "config.yaml"))
     info = ENVS[config["env"]["name"]]
     if info.picture_kwargs is None:
         raise ValueError(f"env {info.name} defines no offscreen pictures (EnvInfo.picture_kwargs)")
     env = gym.make(info.gym_id, **config["env"]["kwargs"], **info.picture_kwargs)
     try:
-        policy = saved_policy(job_dir, DummyVecEnv([lambda: env]))
+        if actor == "expert":
+            act = info.make_expert(env.unwrapped)
+        else:
+            act = _one_observation_at_a_time(saved_policy(job_dir, DummyVecEnv([lambda: env])))
         every = max(1, info.horizon // max(1, n_frames - 1))
         if JobSummary.load(job_dir).protocol_version >= 3:
             episode_seed = evaluation_seed(config["seed"], 0)
         else:  # protocols 1 and 2: episode i of seed s reset with s + 1,000,000 + i
             episode_seed = config["seed"] + EVAL_SEED_BASE
-        frames, first, last_info = render_frames(env, lambda obs: policy(obs[None])[0], episode_seed, every)
+        frames, first, last_info = render_frames(env, act, episode_seed, every)
     finally:
         env.close()
     success = last_info.get("is_success")
     return JobReplay(frames, [i * every for i in range(len(frames))], first, None if success is None else bool(success))
 
 
-def _replay_child(job_dir: str, n_frames: str, out: str) -> int:
+def _one_observation_at_a_time(policy: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
+    return lambda obs: policy(obs[None])[0]
+
+
+def _replay_child(job_dir: str, n_frames: str, out: str, actor: str) -> int:
     """The child of ``replay_job``: writes the replay to ``out`` (.npz); exit status 3 without a backend or
     without what the env needs (an InputError, e.g. the TIAGo model offline): the report then says why."""
     try:
-        replay = _replay_in_this_process(Path(job_dir), int(n_frames))
+        replay = _replay_in_this_process(Path(job_dir), int(n_frames), actor)
     except (RenderUnavailableError, InputError) as e:
         print(str(e).splitlines()[0], file=sys.stderr)
         return _RENDER_UNAVAILABLE_EXIT

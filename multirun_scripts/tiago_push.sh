@@ -29,3 +29,4 @@ PY
 run tiago_push-paper method=texb,gail,exbal,twcirl
 run tiago_push-texb-task method=texb method.features=task
 run tiago_push-exbal-raw method=exbal method.features=raw
+bash multirun_scripts/report_tiago_push.sh

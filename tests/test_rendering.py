@@ -166,6 +166,9 @@ def test_report_shows_the_pictures_or_says_why_not(oracle_job, working_backend, 
     )
     assert "Missing: texb: no finished job." in section
     assert (tmp_path / "report" / "figures" / "filmstrip_tiago_reach_oracle.png").stat().st_size > 0
+    # the scripted expert on the same episode, before the methods (it needs no policy of its own)
+    assert "the scripted expert on the episode of oracle, seed 3: succeeds at the last step" in section
+    assert section.index("filmstrip_tiago_reach_expert.png") < section.index("filmstrip_tiago_reach_oracle.png")
 
     def renderer_aborts(args, backend, timeout):  # the renderer's process dies as GLFW's abort() kills it
         return subprocess.run(
@@ -184,3 +187,4 @@ def test_report_says_a_policy_is_missing(oracle_job, tmp_path):
     shutil.copytree(oracle_job, archived, ignore=shutil.ignore_patterns("policy.zip"))
     section = build_report([archived.parent], tmp_path / "report", reps=20).read_text().split("## 7. Pictures")[1]
     assert f"Missing: oracle (seed 3): no policy.zip in {archived}" in section
+    assert "Missing: expert" not in section  # the expert acts without the job's policy

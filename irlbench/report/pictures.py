@@ -1,5 +1,6 @@
 """Pictures, as the paper's Figure 2: per env that renders offscreen (``EnvInfo.picture_kwargs``), the
-scene and a filmstrip of the final oracle and TEXB policies on their first evaluation episode.
+scene and a filmstrip of the final oracle and TEXB policies on their first evaluation episode, and of the
+env's scripted expert (where it has one) on the first pictured job's episode.
 
 Rendering needs the jobs' ``policy.zip`` (archives keep every method's unless ``KEEP_POLICIES`` narrows
 them, see multirun_scripts/archive_sweep.sh) and an OpenGL backend; without either the report still builds and
@@ -33,8 +34,8 @@ class EnvPictures:
     """What the report shows for one env: figure paths (relative to the report) and why any is missing."""
 
     scene: str | None = None
-    filmstrips: dict[str, str] = field(default_factory=dict)  # method -> path
-    captions: dict[str, str] = field(default_factory=dict)  # method -> job, seed, final success
+    filmstrips: dict[str, str] = field(default_factory=dict)  # "expert" or a method -> path
+    captions: dict[str, str] = field(default_factory=dict)  # "expert" or a method -> job, seed, final success
     missing: list[str] = field(default_factory=list)  # one line each
 
 
@@ -57,25 +58,35 @@ def draw_pictures(ok: list[JobRecord], figure_dir: Path) -> dict[str, EnvPicture
     for env, result in pictures.items():
         env_jobs = chosen.get(env, {})
         result.missing += [f"{m}: no finished job" for m in PICTURE_METHODS if m not in env_jobs]
+        if ENVS[env].has_expert and env_jobs:  # the expert on the episode of the first pictured job
+            _draw_filmstrip(result, "expert", next(iter(env_jobs.values())), env, figure_dir)
         for method, job in env_jobs.items():
-            seed = job.summary.seed
-            if job.policy is None:
-                result.missing.append(f"{method} (seed {seed}): no policy.zip in {readable(job.path)}")
-                continue
-            try:
-                replay = replay_job(job.path, N_FRAMES)
-            except RenderUnavailableError as e:
-                result.missing.append(f"{method} (seed {seed}): {str(e).splitlines()[0]}")
-                continue
-            if result.scene is None:
-                _save_scene(replay.frames[0], figure_dir / f"scene_{env}")
-                result.scene = f"figures/scene_{env}.png"
-            stem = f"filmstrip_{env}_{method}"
-            _save_filmstrip(replay.frames, replay.steps, figure_dir / stem)
-            result.filmstrips[method] = f"figures/{stem}.png"
-            outcome = {True: "succeeds", False: "does not succeed", None: "no success signal"}[replay.success]
-            result.captions[method] = f"{job.label}, seed {seed}: {outcome} at the last step"
+            _draw_filmstrip(result, method, job, env, figure_dir)
     return pictures
+
+
+def _draw_filmstrip(result: EnvPictures, actor: str, job: JobRecord, env: str, figure_dir: Path) -> None:
+    """Adds to ``result`` the filmstrip of ``actor`` ("expert" or the job's method) on ``job``'s evaluation
+    episode 0 (and the scene, if it has none yet), or the one line saying why it is missing."""
+    seed = job.summary.seed
+    if actor != "expert" and job.policy is None:
+        result.missing.append(f"{actor} (seed {seed}): no policy.zip in {readable(job.path)}")
+        return
+    try:
+        replay = replay_job(job.path, N_FRAMES, actor="expert" if actor == "expert" else "policy")
+    except RenderUnavailableError as e:
+        result.missing.append(f"{actor} (seed {seed}): {str(e).splitlines()[0]}")
+        return
+    if result.scene is None:
+        _save_scene(replay.frames[0], figure_dir / f"scene_{env}")
+        result.scene = f"figures/scene_{env}.png"
+    stem = f"filmstrip_{env}_{actor}"
+    _save_filmstrip(replay.frames, replay.steps, figure_dir / stem)
+    result.filmstrips[actor] = f"figures/{stem}.png"
+    outcome = {True: "succeeds", False: "does not succeed", None: "no success signal"}[replay.success]
+    job_name = f"{job.label}, seed {seed}"
+    who = f"the scripted expert on the episode of {job_name}" if actor == "expert" else job_name
+    result.captions[actor] = f"{who}: {outcome} at the last step"
 
 
 def _save_scene(frame: np.ndarray, stem: Path) -> None:
