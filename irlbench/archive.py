@@ -6,7 +6,7 @@ finished jobs, and archiving the grown sweep keeps them as they were.
 Per job, only what a report or a documented command reads, each once:
 
 - ``summary.json``, ``config.yaml``, ``metrics.csv``, ``reward.pt``: the report; ``eval_rollouts.npz``
-  cut to what the report reads: the observations of its first episodes (``report.load.AGENT_STATE_EPISODES``);
+  cut to what the report reads: the observations of its first episodes (``report.load.agent_state_episodes``);
 - ``policy.zip`` and ``vecnormalize.pkl`` (pictures, ``irlbench.robustness``, evaluating a saved policy
   elsewhere), the policy re-saved as the policy that acts: SB3 stores Adam's moments beside the weights (two
   thirds of the file) and the critic beside the actor (half the weights), which only continued training
@@ -55,7 +55,7 @@ from irlbench.demos import (
     stored_file,
 )
 from irlbench.errors import DemonstrationsError, InputError, fail
-from irlbench.report.load import AGENT_STATE_EPISODES, EVAL_ROLLOUTS
+from irlbench.report.load import EVAL_ROLLOUTS, agent_state_episodes
 from irlbench.summary import JobSummary, find_job_dirs
 
 POLICY = "policy.zip"
@@ -156,13 +156,14 @@ def check_clean(jobs: list[Path], allow_dirty: bool) -> None:
         )
 
 
-def agent_states_only(rollouts_npz: Path, n_episodes: int) -> None:
-    """Cuts ``eval_rollouts.npz`` to what the report reads, in place: the observations of its first
-    ``n_episodes``. The per-episode true rewards and successes go: the reports read only their means
-    (``metrics.csv``), and an episode's length is where its states' NaN padding starts. A file that holds no
-    more is left byte for byte."""
+def agent_states_only(rollouts_npz: Path) -> None:
+    """Cuts ``eval_rollouts.npz`` to what the report reads, in place: the observations of its first episodes
+    (``report.load.agent_state_episodes``). The per-episode true rewards and successes go: the reports read
+    only their means (``metrics.csv``), and an episode's length is where its states' NaN padding starts. A file
+    that holds no more is left byte for byte."""
     with np.load(rollouts_npz) as rollouts:
         names, observations = rollouts.files, rollouts["observations"]
+    n_episodes = agent_state_episodes(observations.shape[1])
     if names == ["observations"] and len(observations) <= n_episodes:
         return
     tmp = rollouts_npz.with_name(rollouts_npz.name + ".tmp.npz")
@@ -178,7 +179,7 @@ def slim_job(job_dir: Path, store: Path) -> None:
         (job_dir / CHECKSUM_FILE).write_text(checksum + "\n")
         (job_dir / JOB_FILE).unlink()
     if (job_dir / EVAL_ROLLOUTS).is_file():
-        agent_states_only(job_dir / EVAL_ROLLOUTS, AGENT_STATE_EPISODES)
+        agent_states_only(job_dir / EVAL_ROLLOUTS)
     if (job_dir / POLICY).is_file():
         acting_policy(job_dir / POLICY, job_dir / POLICY)
 

@@ -145,16 +145,29 @@ def test_rollouts_keep_the_observations_of_the_episodes_the_report_reads(tmp_pat
     path = tmp_path / "eval_rollouts.npz"
     observations = np.arange(9 * 4 * 3, dtype=np.float32).reshape(9, 4, 3)
     np.savez_compressed(path, observations=observations, rewards=np.zeros((9, 4), np.float32))
-    agent_states_only(path, 20)
+    agent_states_only(path)
     with np.load(path) as rollouts:  # fewer episodes than the report reads: all kept, the rewards dropped
         assert rollouts.files == ["observations"]
         np.testing.assert_array_equal(rollouts["observations"], observations)
     before = path.read_bytes()
-    agent_states_only(path, 9)
+    agent_states_only(path)
     assert path.read_bytes() == before  # nothing left to cut: byte for byte
-    agent_states_only(path, 7)
-    with np.load(path) as rollouts:
-        np.testing.assert_array_equal(rollouts["observations"], observations[:7])
+    observations = np.arange(23 * 4 * 3, dtype=np.float32).reshape(23, 4, 3)
+    np.savez_compressed(path, observations=observations)
+    agent_states_only(path)
+    with np.load(path) as rollouts:  # short episodes: the first 20
+        np.testing.assert_array_equal(rollouts["observations"], observations[:20])
+    long = np.arange(6 * 1_000 * 2, dtype=np.float32).reshape(6, 1_000, 2)  # HalfCheetah's 1,000-step episodes
+    np.savez_compressed(path, observations=long)
+    agent_states_only(path)
+    with np.load(path) as rollouts:  # 4,000 states: 4 whole episodes
+        np.testing.assert_array_equal(rollouts["observations"], long[:4])
+
+
+def test_the_report_reads_as_many_episodes_as_an_archive_keeps():
+    from irlbench.report.load import agent_state_episodes
+
+    assert [agent_state_episodes(steps) for steps in (100, 200, 201, 1_000, 5_000)] == [20, 20, 19, 4, 1]
 
 
 def test_the_report_reads_the_first_episodes_of_the_final_evaluation_without_padding(tmp_path):

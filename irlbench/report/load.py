@@ -24,8 +24,17 @@ METRICS = "metrics.csv"
 REWARD = "reward.pt"
 EVAL_ROLLOUTS = "eval_rollouts.npz"
 # The report's agent-visited states: the first episodes of the final evaluation (all 20 of protocol 2,
-# 20 of protocol 3's 50), so that an archive keeps only those (irlbench.archive).
+# 20 of protocol 3's 50), fewer where 20 would hold more than AGENT_STATE_STEPS steps (HalfCheetah's 1,000-step
+# episodes: 4), so that an archive keeps only those (irlbench.archive) and stays within its data budget.
 AGENT_STATE_EPISODES = 20
+AGENT_STATE_STEPS = 4_000  # 20 episodes of Pendulum's and push's 200 steps
+
+
+def agent_state_episodes(episode_steps: int) -> int:
+    """How many of the first final-evaluation episodes, each padded to ``episode_steps``, the report reads."""
+    return max(1, min(AGENT_STATE_EPISODES, AGENT_STATE_STEPS // episode_steps))
+
+
 POLICY = "policy.zip"
 VECNORMALIZE = "vecnormalize.pkl"
 
@@ -57,7 +66,7 @@ class JobRecord:
     # also where it is r(s, a) (``JobSummary.reward_takes_actions``): every table and figure of it evaluates r(s)
     expert_states: np.ndarray | None  # the job's demonstrations, [N * (T+1), obs_dim]
     rerecorded: Rerecording | None  # where the demonstrations read are a re-recording of the lost originals
-    agent_states: np.ndarray | None  # eval_rollouts.npz, its first AGENT_STATE_EPISODES episodes' states
+    agent_states: np.ndarray | None  # eval_rollouts.npz, its first episodes' states (agent_state_episodes)
     policy: Path | None  # policy.zip, for replays (pictures)
     vecnormalize: Path | None  # vecnormalize.pkl, beside the policy when it was trained with one
     robustness: pd.DataFrame | None  # robustness.csv (python -m irlbench.robustness): the policy under perturbations
@@ -100,7 +109,8 @@ def _agent_states(job_dir: Path) -> np.ndarray | None:
     if not (job_dir / EVAL_ROLLOUTS).is_file():
         return None
     with np.load(job_dir / EVAL_ROLLOUTS) as rollouts:
-        return _states(rollouts["observations"][:AGENT_STATE_EPISODES])
+        observations = rollouts["observations"]
+        return _states(observations[: agent_state_episodes(observations.shape[1])])
 
 
 def load_record(job_dir: Path) -> JobRecord:
