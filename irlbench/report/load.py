@@ -23,6 +23,8 @@ from irlbench.summary import JobSummary, find_job_dirs
 METRICS = "metrics.csv"
 REWARD = "reward.pt"
 EVAL_ROLLOUTS = "eval_rollouts.npz"
+POLICY = "policy.zip"
+VECNORMALIZE = "vecnormalize.pkl"
 # The report's agent-visited states: the first episodes of the final evaluation (all 20 of protocol 2,
 # 20 of protocol 3's 50), fewer where 20 would hold more than AGENT_STATE_STEPS steps (HalfCheetah's 1,000-step
 # episodes: 4), so that an archive keeps only those (irlbench.archive) and stays within its data budget.
@@ -33,10 +35,6 @@ AGENT_STATE_STEPS = 4_000  # 20 episodes of Pendulum's and push's 200 steps
 def agent_state_episodes(episode_steps: int) -> int:
     """How many of the first final-evaluation episodes, each padded to ``episode_steps``, the report reads."""
     return max(1, min(AGENT_STATE_EPISODES, AGENT_STATE_STEPS // episode_steps))
-
-
-POLICY = "policy.zip"
-VECNORMALIZE = "vecnormalize.pkl"
 
 
 @dataclass(frozen=True)
