@@ -8,6 +8,11 @@
 ``checkpoint_every`` also keeps and scores a checkpoint every N env steps (``DIR/checkpoints/<steps>/``,
 ``DIR/checkpoints.csv``).
 
+``python -m irlbench.expert pick DIR target=R out=DEST`` copies the checkpoint of ``DIR`` whose mean return is
+closest to ``R`` (the earliest on a tie) into ``DEST`` as an expert folder: the policy that acts
+(``irlbench.archive.acting_policy``: what a committed expert needs), its normalizer, ``checkpoints.csv`` and an
+``expert.json`` saying which it is and by what rule: an expert of a chosen level (docs/halfcheetah.md).
+
 A saved expert is read as a job folder's policy is: ``<zip>`` and, where the folder holding it has one,
 ``vecnormalize.pkl`` beside it (its frozen observation statistics). The algorithm is ``demos.expert_algo`` where
 set, else read from the zip's ``data``: a SAC policy class is SAC; an actor-critic policy with PPO's ``clip_range``
@@ -326,35 +331,91 @@ def _evaluate_checkpoints(folder: Path, algo: str, gym_id: str, seed: int) -> No
     (folder / f"{CHECKPOINTS}.csv").write_text("\n".join(["timesteps,eval_return_mean,eval_return_std", *rows]) + "\n")
 
 
+def pick(folder: str | Path, target: float, out: str | Path) -> Path:
+    """Copies the checkpoint of ``folder`` (``train(..., checkpoint_every=N)``) whose mean return is closest to
+    ``target``, the earliest on a tie, into ``out`` as an expert folder; returns ``out / MODEL_FILE``."""
+    from irlbench.archive import acting_policy  # the archive's slimming: Adam's state and the critic go
+
+    folder, out = Path(folder), Path(out)
+    table_file = folder / f"{CHECKPOINTS}.csv"
+    if not table_file.is_file():
+        raise InputError(f"{table_file} does not exist: train with checkpoint_every=N first")
+    rows = [line.split(",") for line in table_file.read_text().splitlines()[1:]]
+    scored = [(int(steps), float(mean), float(std)) for steps, mean, std in rows]
+    steps, mean, std = min(scored, key=lambda row: (abs(row[1] - target), row[0]))
+    out.mkdir(parents=True, exist_ok=True)
+    chosen = folder / CHECKPOINTS / str(steps)
+    acting_policy(chosen / MODEL_FILE, out / MODEL_FILE)
+    if (chosen / NORMALIZER_FILE).is_file():
+        shutil.copy2(chosen / NORMALIZER_FILE, out / NORMALIZER_FILE)
+    shutil.copy2(table_file, out / table_file.name)
+    training = json.loads((folder / RECORD_FILE).read_text())
+    record = {
+        **{k: training[k] for k in ("gym_id", "algo", "seed", "hyperparameters", "eval_episodes")},
+        "training_timesteps": training["total_timesteps"],
+        "checkpoint_timesteps": steps,
+        "eval_return_mean": mean,
+        "eval_return_std": std,
+        "target_return": target,
+        "rule": "of the checkpoints, the one whose mean return is closest to the target (the earliest on a tie)",
+    }
+    (out / RECORD_FILE).write_text(json.dumps(record, indent=1) + "\n")
+    print(f"{out / MODEL_FILE}: the checkpoint at {steps} steps, mean return {mean:.1f} +- {std:.1f} (target {target})")
+    return out / MODEL_FILE
+
+
+_PICK_KEYS = {"target": float, "out": str}
 _TRAIN_KEYS = {"env": str, "algo": str, "total_timesteps": int, "seed": int, "out": str, "checkpoint_every": int}
 
 
-def parse_train_args(args: list[str]) -> dict:
-    """``key=value`` tokens into ``train``'s keyword arguments; a bad token is a one-line ``InputError``."""
+def parse_args(args: list[str], keys: dict[str, type], required: dict[str, str]) -> dict:
+    """``key=value`` tokens into keyword arguments of the types ``keys`` gives; a bad token or a missing
+    ``required`` key (key -> what it takes) is a one-line ``InputError``."""
     kwargs = {}
     for token in args:
         key, sep, value = token.partition("=")
-        if not sep or key not in _TRAIN_KEYS:
-            close = difflib.get_close_matches(key, _TRAIN_KEYS, n=1)
+        if not sep or key not in keys:
+            close = difflib.get_close_matches(key, keys, n=1)
             raise InputError(
-                f"unknown argument {token!r}: expected key=value with key in {', '.join(_TRAIN_KEYS)}"
+                f"unknown argument {token!r}: expected key=value with key in {', '.join(keys)}"
                 + (f" (did you mean {close[0]}?)" if close else "")
             )
         try:
-            kwargs[key] = _TRAIN_KEYS[key](float(value) if _TRAIN_KEYS[key] is int else value)
+            kwargs[key] = keys[key](float(value) if keys[key] is int else value)
         except ValueError:
-            raise InputError(f"{key} must be an integer (got {value!r})") from None
-    if "env" not in kwargs:
-        raise InputError("env=... is required: an irlbench env or a registered gymnasium id")
+            kind = "an integer" if keys[key] is int else "a number"
+            raise InputError(f"{key} must be {kind} (got {value!r})") from None
+    for key, accepted in required.items():
+        if key not in kwargs:
+            raise InputError(f"{key}=... is required: {accepted}")
     return kwargs
+
+
+def parse_train_args(args: list[str]) -> dict:
+    """``train``'s keyword arguments from ``key=value`` tokens."""
+    return parse_args(args, _TRAIN_KEYS, {"env": "an irlbench env or a registered gymnasium id"})
+
+
+def parse_pick_args(args: list[str]) -> dict:
+    """``pick``'s keyword arguments but the folder, from ``key=value`` tokens."""
+    return parse_args(args, _PICK_KEYS, {"target": "the return to come closest to", "out": "the folder to write to"})
+
+
+USAGE = (
+    "usage: python -m irlbench.expert train env=ENV [algo=ppo|sac] [total_timesteps=N] [seed=S] [out=DIR] "
+    "[checkpoint_every=N] | pick DIR target=RETURN out=DEST"
+)
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if not argv or argv[0] != "train":
-        fail(InputError("usage: python -m irlbench.expert train env=ENV [algo=ppo|sac] [total_timesteps=N] ..."))
     try:
-        train(**parse_train_args(argv[1:]))
+        if argv[:1] == ["train"]:
+            train(**parse_train_args(argv[1:]))
+        elif argv[:1] == ["pick"] and len(argv) >= 2:
+            pick(argv[1], **parse_pick_args(argv[2:]))
+        else:
+            raise InputError(USAGE)
     except InputError as exc:
         fail(exc)
     return 0

@@ -14,7 +14,7 @@ import pytest
 
 from irlbench.envs import ENVS
 from irlbench.errors import InputError
-from irlbench.expert import ZOO, load_policy, parse_train_args
+from irlbench.expert import ZOO, load_policy, parse_pick_args, parse_train_args
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -64,6 +64,9 @@ def test_arguments_are_typed_and_env_is_required():
     with pytest.raises(InputError) as err:
         parse_train_args(["env=pendulum", "seed=one"])
     assert str(err.value) == "seed must be an integer (got 'one')"
+    assert parse_pick_args(["target=1675.8", "out=x"]) == {"target": 1675.8, "out": "x"}
+    with pytest.raises(InputError, match=r"^out=\.\.\. is required: the folder to write to$"):
+        parse_pick_args(["target=1675.8"])
 
 
 def test_zoo_entries_are_rl_zoo3s_pendulum_settings():
@@ -93,3 +96,18 @@ def test_checkpoints_are_experts_scored_on_the_final_experts_episodes(tmp_path):
     assert table["eval_return_mean"].iloc[0] != table["eval_return_mean"].iloc[1]  # two different policies
     with pytest.raises(InputError, match=r"checkpoint_every must be in \[1, total_timesteps = 300\] \(got 0\)"):
         train("pendulum", total_timesteps=300, out=str(tmp_path / "f"), checkpoint_every=0)
+
+    # pick: the checkpoint nearest the target, as an expert folder that acts as the checkpoint does
+    from irlbench.expert import pick
+
+    first_mean, second_mean = table["eval_return_mean"]
+    target = second_mean + 0.4 * (first_mean - second_mean)  # nearer the second
+    chosen = pick(folder, target, tmp_path / "chosen")
+    record = json.loads((tmp_path / "chosen" / "expert.json").read_text())
+    assert (record["checkpoint_timesteps"], record["target_return"]) == (10000, target)
+    assert evaluate_expert(tmp_path / "chosen", "ppo", "irlbench/Pendulum-v1", 2) == pytest.approx(second)
+    assert chosen.stat().st_size < (folder / "checkpoints" / "10000" / "expert.zip").stat().st_size  # slimmed
+    tie = table.assign(eval_return_mean=[target + 1.0, target - 1.0])
+    tie.to_csv(folder / "checkpoints.csv", index=False)
+    pick(folder, target, tmp_path / "tie")
+    assert json.loads((tmp_path / "tie" / "expert.json").read_text())["checkpoint_timesteps"] == 5000  # the earliest
