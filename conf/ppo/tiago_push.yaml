@@ -1,5 +1,6 @@
 # PPO on TIAGo push, shared by every method: reach's settings (conf/ppo/tiago_reach.yaml) with twice the steps per
-# rollout, chosen on the oracle alone by the oracle gate's probes (docs/tiago_push.md, "The oracle gate").
+# rollout and a third of the learning rate, chosen on the oracle alone by the oracle gate's probes
+# (docs/tiago_push.md, "The oracle gate").
 defaults:
   - ppo_config
   - _self_
@@ -9,7 +10,7 @@ n_steps: 512           # 4,096 env steps per rollout (about 20 push episodes of 
 batch_size: 256
 gamma: 0.95
 gae_lambda: 0.95
-learning_rate: 3.0e-4
+learning_rate: 1.0e-4     # 3e-4 peaked at 0.90 success at 737k and fell back to 0.46 by B_push (probe 8)
 n_epochs: 10
 ent_coef: 0.0
 clip_range: 0.2
