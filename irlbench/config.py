@@ -185,7 +185,8 @@ class DemosConfig:
         require(
             not (self.path and self.expert),
             "demos.path",
-            f"null when demos.expert is set (one source of demonstrations; demos.expert={self.expert})",
+            f"null when demos.expert is set (one source of demonstrations; demos.expert={self.expert}: "
+            "give demos.expert=null with demos.path)",
             self.path,
         )
         require(

@@ -353,6 +353,7 @@ def pick(folder: str | Path, target: float, out: str | Path) -> Path:
     record = {
         **{k: training[k] for k in ("gym_id", "algo", "seed", "hyperparameters", "eval_episodes")},
         "training_timesteps": training["total_timesteps"],
+        "training_final_return_mean": training["eval_return_mean"],
         "checkpoint_timesteps": steps,
         "eval_return_mean": mean,
         "eval_return_std": std,

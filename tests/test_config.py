@@ -172,7 +172,7 @@ def _defaulted_fields(schema: type) -> dict[str, object]:
 @pytest.mark.parametrize("group, path", _schema_options(), ids=lambda x: str(x).rsplit("conf/", 1)[-1])
 def test_each_value_is_written_once_in_the_schema_or_in_the_yaml(group, path):
     """A schema field is MISSING (its value stands in the YAML) unless irlbench.config.SCHEMA_DEFAULTS lists it,
-    and then no YAML sets it."""
+    and then no YAML restates its default (an option may set another value: conf/demos/halfcheetah.yaml's expert)."""
     from omegaconf import OmegaConf
 
     from irlbench.config import SCHEMA_DEFAULTS
@@ -181,8 +181,9 @@ def test_each_value_is_written_once_in_the_schema_or_in_the_yaml(group, path):
     allowed = {name for cls in schema.__mro__ for name in SCHEMA_DEFAULTS.get(cls.__name__, ())}
     defaulted = _defaulted_fields(schema)
     assert set(defaulted) <= allowed, f"{schema.__name__} has defaults {sorted(set(defaulted) - allowed)}"
-    yaml_keys = {key for key in OmegaConf.load(path) if key not in ("defaults", "hydra")}
-    assert not yaml_keys & set(defaulted), f"{path} repeats schema defaults {sorted(yaml_keys & set(defaulted))}"
+    yaml = OmegaConf.to_container(OmegaConf.load(path))
+    repeated = sorted(key for key, value in defaulted.items() if key in yaml and yaml[key] == value)
+    assert not repeated, f"{path} repeats schema defaults {repeated}"
 
 
 TUNING_EXPERIMENTS = {"pendulum": "quick", "tiago_reach": "tiago"}  # the budgets of the committed studies
@@ -196,8 +197,8 @@ def test_each_yaml_composes_to_a_complete_config(group, path, tmp_path):
     option = str(path.relative_to(CONF / group).with_suffix(""))
     extra = method_overrides(option, tmp_path) if group == "method" else []
     extra += ["env=tiago_reach"] if (group, option) == ("env", "tiago_reach") else []
-    if group == "env" and option in {"gym", "halfcheetah"}:  # no scripted expert: a demonstrations file is required
-        extra += ["env.id=Pendulum-v1"] * (option == "gym") + [f"demos.path={tmp_path / 'demos.npz'}"]
+    if group == "env" and option == "gym":  # no scripted expert: a demonstrations file is required
+        extra += ["env.id=Pendulum-v1", f"demos.path={tmp_path / 'demos.npz'}"]
     if option.startswith("tuned/"):  # a tuned config is checked in the env and at the budget it was tuned at
         env = option.split("/")[1]
         extra += [f"env={env}", f"experiment={TUNING_EXPERIMENTS[env]}"]

@@ -243,8 +243,11 @@ def test_a_path_and_an_expert_together_are_refused(tmp_path):
         compose_run(f"demos.path={tmp_path / 'd.npz'}", f"demos.expert={tmp_path / 'e.zip'}")
     assert str(err.value) == (
         f"invalid config: demos.path must be null when demos.expert is set (one source of demonstrations; "
-        f"demos.expert={tmp_path / 'e.zip'}) (got '{tmp_path / 'd.npz'}')"
+        f"demos.expert={tmp_path / 'e.zip'}: give demos.expert=null with demos.path) (got '{tmp_path / 'd.npz'}')"
     )
+    # HalfCheetah's demos default to the committed expert: a file of one's own replaces it as the message says
+    path = tmp_path / "d.npz"
+    assert compose_run("env=halfcheetah", f"demos.path={path}", "demos.expert=null").demos.path == str(path)
 
 
 @pytest.mark.slow

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -13,6 +14,8 @@ import pytest
 from irlbench.envs import ENVS, PendulumInfo, register_env
 from irlbench.errors import ConfigError, InputError
 from tests.helpers import compose_run
+
+REPO = Path(__file__).resolve().parents[1]
 
 DICT_ID = "irlbench_test/DictObs-v0"
 UNLIMITED_ID = "irlbench_test/Unlimited-v0"
@@ -142,6 +145,19 @@ def test_the_halfcheetah_preset_has_seals_own_horizon():
     from irlbench.envs.gym_env import find_spec
 
     assert find_spec(HALFCHEETAH.source_id).max_episode_steps == HALFCHEETAH.horizon == 1000
+
+
+def test_the_halfcheetah_demonstrations_come_from_the_committed_expert_nearest_the_published_one():
+    """docs/halfcheetah.md's rule: the committed expert is the checkpoint nearest 1,675.8 of its training."""
+    import json
+
+    expert = Path(compose_run("env=halfcheetah").demos.expert)
+    record = json.loads((REPO / expert.parent / "expert.json").read_text())
+    assert (REPO / expert).is_file() and (REPO / expert.parent / "vecnormalize.pkl").is_file()
+    assert (record["gym_id"], record["target_return"]) == ("irlbench/gym.seals.HalfCheetah-v1", 1675.8)
+    candidates = [line.split(",") for line in (REPO / expert.parent / "checkpoints.csv").read_text().splitlines()[1:]]
+    nearest = min(candidates, key=lambda row: (abs(float(row[1]) - 1675.8), int(row[0])))
+    assert int(nearest[0]) == record["checkpoint_timesteps"]
 
 
 @pytest.mark.slow  # a CLI training job, then the report in a fresh process
