@@ -10,7 +10,7 @@
 
 ``python -m irlbench.expert pick DIR target=R out=DEST`` copies the checkpoint of ``DIR`` whose mean return is
 closest to ``R`` (the earliest on a tie) into ``DEST`` as an expert folder: the policy that acts
-(``irlbench.archive.acting_policy``: what a committed expert needs), its normalizer, ``checkpoints.csv`` and an
+(``irlbench.policy_files.acting_policy``: what a committed expert needs), its normalizer, ``checkpoints.csv`` and an
 ``expert.json`` saying which it is and by what rule: an expert of a chosen level (docs/halfcheetah.md).
 
 A saved expert is read as a job folder's policy is: ``<zip>`` and, where the folder holding it has one,
@@ -40,6 +40,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from irlbench.envs import ENVS, GymEnvInfo
 from irlbench.errors import InputError, fail
 from irlbench.evaluation import Evaluator, Policy, evaluation_seeds, sb3_policy
+from irlbench.policy_files import acting_policy
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 MODEL_FILE = "expert.zip"
@@ -334,8 +335,6 @@ def _evaluate_checkpoints(folder: Path, algo: str, gym_id: str, seed: int) -> No
 def pick(folder: str | Path, target: float, out: str | Path) -> Path:
     """Copies the checkpoint of ``folder`` (``train(..., checkpoint_every=N)``) whose mean return is closest to
     ``target``, the earliest on a tie, into ``out`` as an expert folder; returns ``out / MODEL_FILE``."""
-    from irlbench.archive import acting_policy  # the archive's slimming: Adam's state and the critic go
-
     folder, out = Path(folder), Path(out)
     table_file = folder / f"{CHECKPOINTS}.csv"
     if not table_file.is_file():

@@ -13,7 +13,6 @@ import torch
 from omegaconf import OmegaConf
 from stable_baselines3 import PPO
 
-from irlbench.archive import acting_policy
 from irlbench.archive import main as archive_main
 from irlbench.demos import (
     CHECKSUM_FILE,
@@ -24,6 +23,7 @@ from irlbench.demos import (
     job_demonstrations,
     record_expert,
 )
+from irlbench.policy_files import acting_policy
 from irlbench.report.provenance import rerecorded_demonstrations
 from irlbench.summary import JobSummary
 
