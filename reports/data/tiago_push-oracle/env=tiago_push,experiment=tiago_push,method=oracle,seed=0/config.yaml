@@ -33,7 +33,7 @@ ppo:
   batch_size: 256
   gamma: 0.95
   gae_lambda: 0.95
-  learning_rate: 0.0003
+  learning_rate: 0.0001
   n_epochs: 10
   ent_coef: 0.0
   clip_range: 0.2
