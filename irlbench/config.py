@@ -30,6 +30,7 @@ RESULT_NEUTRAL_KEYS = (
     "torch_threads",
     "sweep_name",
     "demos.cache_dir",
+    "demos.archive",
     "overwrite",
     "dirty_tree",
 )
@@ -38,7 +39,10 @@ if not OmegaConf.has_resolver("irlbench_result_neutral_keys"):
 
 # The only fields with a default in a schema: a method's ``name`` (its registry key, needed before any
 # YAML is read) and the demonstrations' machine-local settings, which no experiment sets.
-SCHEMA_DEFAULTS = {"MethodConfig": ("name",), "DemosConfig": ("cache_dir", "path", "expert", "expert_algo")}
+SCHEMA_DEFAULTS = {
+    "MethodConfig": ("name",),
+    "DemosConfig": ("cache_dir", "archive", "path", "expert", "expert_algo"),
+}
 
 
 def require(condition: bool, name: str, rule: str, value: Any) -> None:
@@ -171,6 +175,9 @@ class DemosConfig:
 
     n_trajectories: int = MISSING  # expert trajectories given to every method
     cache_dir: str = "~/.cache/irlbench/demos"  # recorded once per (env, n_trajectories, seed)
+    # An archive root (reports/data): a recording that its jobs trained on is reused rather than recorded again,
+    # which on another CPU would differ (irlbench.demo_sources.archived_recording). Unused with ``path``.
+    archive: str | None = None
     path: str | None = None  # an .npz, an imitation trajectories directory or a Minari dataset (irlbench.demo_sources)
     expert: str | None = None  # an SB3 model zip whose deterministic episodes are the demonstrations
     expert_algo: str | None = None  # its algorithm, ppo or sac; null: read from the zip (irlbench.expert)
@@ -194,6 +201,12 @@ class DemosConfig:
             "demos.expert_algo",
             "ppo, sac or null (read from the zip)",
             self.expert_algo,
+        )
+        require(
+            self.archive is None or Path(self.archive).expanduser().is_dir(),
+            "demos.archive",
+            "null or an existing folder of archived sweeps (e.g. reports/data)",
+            self.archive,
         )
         in_file = trajectories_in_file(self.path) if self.path else None
         require(

@@ -17,17 +17,30 @@ has none (no ``is_success`` or ``success`` in its last info) are False.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import yaml
 
 from irlbench.config import RunConfig
-from irlbench.demos import SUCCESS_KEYS, Demonstrations, load_or_record, record_episodes
+from irlbench.demos import (
+    CHECKSUM_FILE,
+    SUCCESS_KEYS,
+    Demonstrations,
+    load_or_record,
+    load_stored,
+    record_episodes,
+    stored_file,
+)
 from irlbench.envs import ENVS
 from irlbench.errors import DemonstrationsError
 from irlbench.evaluation import Policy, expert_policy
+
+log = logging.getLogger("irlbench")
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml where built: 382 configs in about 0.5 s
 
 ACCEPTED = (
     "an .npz written by irlbench.demos.Demonstrations.save, a directory written by imitation.data.serialize.save, "
@@ -37,7 +50,9 @@ ACCEPTED = (
 
 def demonstrations_for(run: RunConfig, env: gym.Env) -> Demonstrations:
     """The demonstrations a job trains on, checked against ``env``'s spaces and ``demos.n_trajectories``:
-    ``demos.path``'s, ``demos.expert``'s recording, or the scripted expert's (cached, ``load_or_record``)."""
+    ``demos.path``'s; else the recording of ``demos.expert`` or of the scripted expert that ``demos.archive``'s
+    jobs trained on (``archived_recording``); else that recording made here (the scripted expert's cached,
+    ``load_or_record``)."""
     cfg = run.demos
     if cfg.path:
         demos = load_path(cfg.path, env)
@@ -47,11 +62,59 @@ def demonstrations_for(run: RunConfig, env: gym.Env) -> Demonstrations:
                 f"{cfg.n_trajectories}: set demos.n_trajectories={demos.n_trajectories} (all of them are used)"
             )
         return demos
+    stored = (
+        archived_recording(cfg.archive, run.env.name, cfg.n_trajectories, run.seed, cfg.expert) if cfg.archive else None
+    )
+    if stored is not None:
+        log.info("demonstrations: %s, the recording the archive %s's jobs trained on", stored, cfg.archive)
+        return _checked(load_stored(stored), env, f"demos.archive's {stored}")
     if cfg.expert:
         return record_policy(expert_policy_of(run, env), env.spec.id, cfg.n_trajectories, run.seed)
     demos = load_or_record(run.env.name, cfg.n_trajectories, run.seed, cfg.cache_dir)
     demos.check_matches(env)
     return demos
+
+
+def archived_recording(
+    archive: str | Path, env_name: str, n_trajectories: int, seed: int, expert: str | None = None
+) -> Path | None:
+    """The stored file (``<archive>/.../demos/<checksum>.npz``) of the recording that the archive's jobs trained
+    on for this source: the scripted expert's (``expert`` None) or the given expert's ``n_trajectories`` episodes
+    on ``env_name`` at ``seed``; None where no archived job recorded it. A recording made again on another CPU
+    differs from the archived one (MuJoCo + mink's IK loop amplifies last-bit differences: up to 6.7 mm in 7-9 %
+    of TIAGo reach's episodes), so a sweep that spans machines reads this file instead. Jobs on a demonstrations
+    file (``demos.path``) are not recordings and are passed over; two different files for one source are a
+    one-line ``DemonstrationsError``. Experts are compared by resolved path."""
+    wanted = (env_name, n_trajectories, seed, _resolved(expert))
+    found: dict[Path, list[Path]] = {}
+    for checksum_file in sorted(Path(archive).expanduser().rglob(CHECKSUM_FILE)):
+        job_dir = checksum_file.parent
+        with open(job_dir / "config.yaml") as file:
+            config = yaml.load(file, Loader=_YAML_LOADER)
+        demos = config["demos"]
+        if demos.get("path"):
+            continue
+        source = (config["env"]["name"], demos["n_trajectories"], config["seed"], _resolved(demos.get("expert")))
+        if source != wanted:
+            continue
+        checksum = checksum_file.read_text().strip()
+        path = stored_file(job_dir, checksum)
+        if path is None:
+            raise DemonstrationsError(
+                f"demos.archive: job {job_dir}'s demonstrations {checksum[:12]} are stored nowhere above it"
+            )
+        found.setdefault(path, []).append(job_dir)
+    if len(found) > 1:
+        listed = "; ".join(f"{path.name} ({len(jobs)} jobs, e.g. {jobs[0]})" for path, jobs in found.items())
+        raise DemonstrationsError(
+            f"demos.archive {archive} holds {len(found)} recordings of {env_name}'s n_trajectories={n_trajectories} "
+            f"seed={seed}: {listed}; give demos.path=<one of them> or an archive with one"
+        )
+    return next(iter(found), None)
+
+
+def _resolved(expert: str | None) -> str | None:
+    return str(Path(expert).expanduser().resolve()) if expert else None
 
 
 def reference_expert(run: RunConfig, env: gym.Env) -> Policy | None:

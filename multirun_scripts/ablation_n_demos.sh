@@ -5,7 +5,7 @@
 # The default (10) is ablation_pendulum_defaults.sh's job.
 set -euo pipefail
 METHODS="${METHODS:-texb}" bash multirun_scripts/ablation_pendulum_defaults.sh
-python -m irlbench.run -m dirty_tree=refuse env=pendulum experiment=paper sweep_name=ablation-n-demos \
+python -m irlbench.run -m dirty_tree=refuse demos.archive=reports/data env=pendulum experiment=paper sweep_name=ablation-n-demos \
   seed="${SEEDS:-0,1,2,3,4}" method="${METHODS:-texb}" 'demos.n_trajectories=1,5,25' \
   hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 bash multirun_scripts/archive_sweep.sh multirun/ablation-n-demos reports/data/ablation-n-demos

@@ -17,7 +17,7 @@ declare -A overrides=(
 for name in ${SWEEPS:-halfcheetah-gail halfcheetah-texb halfcheetah-exbal-raw}; do
   if [[ -z ${overrides[$name]:-} ]]; then echo "halfcheetah.sh: no sweep $name (${!overrides[*]})" >&2; exit 2; fi
   # shellcheck disable=SC2086  # the overrides are words
-  python -m irlbench.run -m dirty_tree=refuse env=halfcheetah experiment=halfcheetah sweep_name="$name" \
+  python -m irlbench.run -m dirty_tree=refuse demos.archive=reports/data env=halfcheetah experiment=halfcheetah sweep_name="$name" \
     seed="${SEEDS:-0,1,2,3,4}" hydra.launcher.n_jobs="${N_JOBS:-2}" ${overrides[$name]} "${script_args[@]}"
   bash multirun_scripts/archive_sweep.sh "multirun/$name" "reports/data/$name"
 done

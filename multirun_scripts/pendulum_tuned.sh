@@ -5,7 +5,7 @@
 # The report labels a tuned config's jobs <method>[tuned/pendulum]. 40 jobs, two at a time: ~50 min on 2 cores.
 set -euo pipefail
 N_JOBS=${N_JOBS:-2}
-python -m irlbench.run -m dirty_tree=refuse env=pendulum experiment=paper sweep_name=pendulum-tuned seed="${SEEDS:-0,1,2,3,4,5,6,7,8,9}" \
+python -m irlbench.run -m dirty_tree=refuse demos.archive=reports/data env=pendulum experiment=paper sweep_name=pendulum-tuned seed="${SEEDS:-0,1,2,3,4,5,6,7,8,9}" \
   method=tuned/pendulum/texb,tuned/pendulum/gail,tuned/pendulum/exbal,tuned/pendulum/twcirl \
   hydra.launcher.n_jobs="$N_JOBS" "$@"
 bash multirun_scripts/archive_sweep.sh multirun/pendulum-tuned reports/data/pendulum-tuned

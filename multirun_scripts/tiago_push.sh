@@ -11,7 +11,7 @@ script_args=("$@")  # appended to every sweep
 run() {  # sweep name, then its overrides
   local name=$1
   shift
-  python -m irlbench.run -m dirty_tree=refuse env=tiago_push experiment=tiago_push sweep_name="$name" \
+  python -m irlbench.run -m dirty_tree=refuse demos.archive=reports/data env=tiago_push experiment=tiago_push sweep_name="$name" \
     seed="${SEEDS:-0,1,2,3,4}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@" "${script_args[@]}"
   bash multirun_scripts/archive_sweep.sh "multirun/$name" "reports/data/$name"
 }

@@ -6,11 +6,11 @@
 # skipped); archive what finished with multirun_scripts/archive_sweep.sh before a session ends. Offline, set
 # MENAGERIE_ROOT to a local mujoco-menagerie tree.
 set -euo pipefail
-python -m irlbench.run -m dirty_tree=refuse env=tiago_reach experiment=tiago sweep_name=tiago_reach-paper seed="${SEEDS:-0,1,2,3,4}" \
+python -m irlbench.run -m dirty_tree=refuse demos.archive=reports/data env=tiago_reach experiment=tiago sweep_name=tiago_reach-paper seed="${SEEDS:-0,1,2,3,4}" \
   method="${METHODS:-texb,gail,exbal,twcirl,oracle}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-paper reports/data/tiago_reach-paper
 if [[ -z ${METHODS:-} ]]; then
-  python -m irlbench.run -m dirty_tree=refuse env=tiago_reach experiment=tiago sweep_name=tiago_reach-exbal-raw \
+  python -m irlbench.run -m dirty_tree=refuse demos.archive=reports/data env=tiago_reach experiment=tiago sweep_name=tiago_reach-exbal-raw \
     seed="${SEEDS:-0,1,2,3,4}" method=exbal method.features=raw hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
   bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-exbal-raw reports/data/tiago_reach-exbal-raw
 fi

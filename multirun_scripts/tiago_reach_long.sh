@@ -19,7 +19,7 @@ PY
 fi
 read -ra chosen <<<"$METHODS"
 if (( ${#chosen[@]} != 2 )); then echo "tiago_reach_long.sh: need two methods, got '${METHODS}'" >&2; exit 2; fi
-python -m irlbench.run -m dirty_tree=refuse env=tiago_reach experiment=tiago experiment.total_timesteps=1228800 \
+python -m irlbench.run -m dirty_tree=refuse demos.archive=reports/data env=tiago_reach experiment=tiago experiment.total_timesteps=1228800 \
   sweep_name=tiago_reach-long seed="${SEEDS:-0,1,2}" \
   method="tuned/tiago_reach/${chosen[0]},tuned/tiago_reach/${chosen[1]},oracle" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@"
 # the policies of the report's pictures only (irlbench.report.pictures.PICTURE_METHODS): data budget

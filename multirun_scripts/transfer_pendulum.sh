@@ -6,6 +6,6 @@
 set -euo pipefail
 N_JOBS=${N_JOBS:-2}
 # shellcheck disable=SC2086  # OFFSETS is a list of seed offsets
-python -m irlbench.transfer dirty_tree=refuse multirun/pendulum-paper --seed-offsets ${OFFSETS:-100} hydra.launcher.n_jobs="$N_JOBS" "$@"
+python -m irlbench.transfer dirty_tree=refuse demos.archive=reports/data multirun/pendulum-paper --seed-offsets ${OFFSETS:-100} hydra.launcher.n_jobs="$N_JOBS" "$@"
 bash multirun_scripts/archive_sweep.sh multirun/pendulum-paper-transfer reports/data/pendulum-paper-transfer
 bash multirun_scripts/report_pendulum.sh

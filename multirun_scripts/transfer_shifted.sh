@@ -9,7 +9,7 @@ declare -A SHIFT=([pendulum]=env.kwargs.m=1.2 [tiago_reach]=env.kwargs.arm_kp_sc
 declare -A SWEEP=([pendulum]=pendulum-paper [tiago_reach]=tiago_reach-paper)
 for env in ${ENVS:-pendulum tiago_reach}; do
   out=multirun/${SWEEP[$env]}-transfer-shifted
-  python -m irlbench.transfer dirty_tree=refuse "reports/data/${SWEEP[$env]}" --env-override "${SHIFT[$env]}" --out "$out" \
+  python -m irlbench.transfer dirty_tree=refuse demos.archive=reports/data "reports/data/${SWEEP[$env]}" --env-override "${SHIFT[$env]}" --out "$out" \
     hydra.launcher.n_jobs="$N_JOBS" "$@"
   bash multirun_scripts/archive_sweep.sh "$out" "reports/data/${SWEEP[$env]}-transfer-shifted"
 done

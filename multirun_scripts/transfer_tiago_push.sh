@@ -9,7 +9,7 @@ set -euo pipefail
 N_JOBS=${N_JOBS:-2}
 for sweep in ${SWEEPS:-tiago_push-paper tiago_push-oracle}; do
   # shellcheck disable=SC2086  # OFFSETS and METHODS are lists
-  python -m irlbench.transfer dirty_tree=refuse "multirun/$sweep" --seed-offsets ${OFFSETS:-100} \
+  python -m irlbench.transfer dirty_tree=refuse demos.archive=reports/data "multirun/$sweep" --seed-offsets ${OFFSETS:-100} \
     ${METHODS:+--methods $METHODS} hydra.launcher.n_jobs="$N_JOBS" "$@"
   bash multirun_scripts/archive_sweep.sh "multirun/$sweep-transfer" "reports/data/$sweep-transfer"
 done

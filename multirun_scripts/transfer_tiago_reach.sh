@@ -7,7 +7,7 @@
 set -euo pipefail
 N_JOBS=${N_JOBS:-2}
 # shellcheck disable=SC2086  # OFFSETS and METHODS are lists
-python -m irlbench.transfer dirty_tree=refuse multirun/tiago_reach-paper --seed-offsets ${OFFSETS:-100} ${METHODS:+--methods $METHODS} \
+python -m irlbench.transfer dirty_tree=refuse demos.archive=reports/data multirun/tiago_reach-paper --seed-offsets ${OFFSETS:-100} ${METHODS:+--methods $METHODS} \
   hydra.launcher.n_jobs="$N_JOBS" "$@"
 bash multirun_scripts/archive_sweep.sh multirun/tiago_reach-paper-transfer reports/data/tiago_reach-paper-transfer
 bash multirun_scripts/report_tiago_reach.sh

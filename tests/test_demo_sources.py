@@ -8,12 +8,13 @@ import zipfile
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 from imitation.data import serialize
 from imitation.data.types import Trajectory, TrajectoryWithRew
 from stable_baselines3 import PPO, SAC
 
 from irlbench.demo_sources import demonstrations_for, load_path, record_policy, reference_expert
-from irlbench.demos import Demonstrations
+from irlbench.demos import CHECKSUM_FILE, Demonstrations, store_demonstrations
 from irlbench.errors import ConfigError, DemonstrationsError, InputError
 from irlbench.expert import detect_algorithm, load_policy
 from tests.helpers import compose_run
@@ -266,3 +267,60 @@ def test_the_trainer_takes_demonstrations_and_the_expert_level_from_demos_expert
     given = evaluator.evaluate(load_policy(path, None, env)).metrics()["eval_return_mean"]
     assert job.summary.reference.expert_return_mean == pytest.approx(given, rel=1e-9)
     assert given < -400  # far from the scripted expert's (about -150): the levels are not the scripted expert's
+
+
+def archived_job(archive, name: str, demos: Demonstrations, seed: int, **demos_config) -> None:
+    """A job of ``archive`` as the archive keeps it: its config and its demonstrations' checksum, the file stored
+    in ``archive/demos``."""
+    job_dir = archive / "sweep" / name
+    job_dir.mkdir(parents=True)
+    config = {"env": {"name": "pendulum"}, "demos": {"n_trajectories": 2, "path": None, **demos_config}, "seed": seed}
+    (job_dir / "config.yaml").write_text(yaml.safe_dump(config))
+    (job_dir / CHECKSUM_FILE).write_text(store_demonstrations(demos, archive / "demos") + "\n")
+
+
+def test_a_recording_the_archive_holds_is_trained_on_rather_than_recorded_again(tmp_path, env):
+    archive = tmp_path / "archive"
+    hand = Demonstrations.from_episodes("Pendulum-v1", OBSERVATIONS, ACTIONS, RETURNS, SUCCESSES)
+    reversed_ = Demonstrations.from_episodes("Pendulum-v1", OBSERVATIONS[::-1], ACTIONS[::-1], RETURNS[::-1], SUCCESSES)
+    archived_job(archive, "texb_seed0", hand, seed=0)
+    archived_job(archive, "gail_seed0", hand, seed=0)  # the sweep's other methods share the recording
+    archived_job(archive, "texb_seed1", reversed_, seed=1)
+    archived_job(archive, "own_file_seed0", reversed_, seed=0, path="mine.npz")  # not a recording: passed over
+    archived_job(archive, "expert_seed0", reversed_, seed=0, expert=str(tmp_path / "expert.zip"))  # another source
+    cache = tmp_path / "cache"
+
+    def trained_on(seed: int) -> Demonstrations:
+        run = compose_run(
+            "demos.n_trajectories=2", f"demos.archive={archive}", f"demos.cache_dir={cache}", f"seed={seed}"
+        )
+        return demonstrations_for(run, env)
+
+    assert_hand_data(trained_on(0))
+    assert trained_on(1).checksum() == reversed_.checksum()
+    assert not cache.exists()  # nothing recorded
+    recorded = trained_on(2)  # the archive holds no seed 2: recorded here, as without demos.archive
+    assert cache.is_dir() and recorded.lengths.tolist() == [200, 200]
+
+
+def test_two_recordings_of_one_source_in_the_archive_are_refused_naming_both(tmp_path, env):
+    archive = tmp_path / "archive"
+    hand = Demonstrations.from_episodes("Pendulum-v1", OBSERVATIONS, ACTIONS, RETURNS, SUCCESSES)
+    other = Demonstrations.from_episodes("Pendulum-v1", OBSERVATIONS[::-1], ACTIONS[::-1], RETURNS, SUCCESSES)
+    archived_job(archive, "texb_seed0", hand, seed=0)
+    archived_job(archive, "gail_seed0", other, seed=0)
+    run = compose_run("demos.n_trajectories=2", f"demos.archive={archive}", "seed=0")
+    with pytest.raises(DemonstrationsError) as err:
+        demonstrations_for(run, env)
+    message = str(err.value)
+    assert message.startswith(f"demos.archive {archive} holds 2 recordings of pendulum's n_trajectories=2 seed=0: ")
+    assert hand.checksum() in message and other.checksum() in message and "\n" not in message
+
+
+def test_an_archive_that_does_not_exist_is_refused_in_one_line(tmp_path):
+    with pytest.raises(ConfigError) as err:
+        compose_run(f"demos.archive={tmp_path / 'none'}")
+    assert str(err.value) == (
+        "invalid config: demos.archive must be null or an existing folder of archived sweeps (e.g. reports/data) "
+        f"(got '{tmp_path / 'none'}')"
+    )
