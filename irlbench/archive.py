@@ -8,7 +8,8 @@ Per job, only what a report or a documented command reads, each once:
 - ``summary.json``, ``config.yaml``, ``metrics.csv``, ``reward.pt``: the report; ``eval_rollouts.npz``
   cut to what the report reads: the observations of its first episodes (``report.load.agent_state_episodes``);
 - ``policy.zip`` and ``vecnormalize.pkl`` (pictures, ``irlbench.robustness``, evaluating a saved policy
-  elsewhere), the policy re-saved as the policy that acts: SB3 stores Adam's moments beside the weights (two
+  elsewhere; ``--pictured-policies``: only those the pictures replay, the data budget's rule), the policy
+  re-saved as the policy that acts: SB3 stores Adam's moments beside the weights (two
   thirds of the file) and the critic beside the actor (half the weights), which only continued training
   would read; ``PPO.load`` gives the same actions from either file;
 - the demonstrations, each content once: in the store ``demos/`` beside the archive (``DEST_DIR/../demos``, so
@@ -24,8 +25,9 @@ stores the recording; where its checksum is not the job's, the job points to it 
 ``demos.rerecorded.json`` (``irlbench.demos.Rerecording``), which the report's provenance lists.
 
 Not kept: ``reward_model.pt`` (``reward.pt`` is the same reward), Hydra's ``.hydra/`` and the logs; of a
-reward-transfer job, its ``reward.pt`` (its source's, copied), its ``eval_rollouts.npz`` (the report reads a job's
-agent states only to score its own learned reward) and its policy (no report replays it).
+reward-transfer job, its ``reward.pt`` (its source's, copied), its ``eval_rollouts.npz`` and its demonstrations
+(the report reads a job's agent states and demonstrations only to score its own learned reward; the transfer
+method reads no demonstrations) and its policy (no report replays it).
 """
 
 from __future__ import annotations
@@ -76,15 +78,17 @@ POLICY_FILES = (POLICY, "vecnormalize.pkl")
 
 def archive_job(job_dir: Path, dest: Path, store: Path, *, keep_policy: bool = True, keep_reward: bool = True) -> None:
     """Copies what is kept of one job into ``dest`` (created), its demonstrations into ``store``, then slims it
-    there; ``keep_reward=False`` drops the reward and the evaluation rollouts that only serve to score it."""
+    there; ``keep_reward=False`` drops the reward and what only serves to score it: the evaluation rollouts and the
+    demonstrations (the report reads a job's demonstrations only to score its own reward, ``report.load``)."""
     dest.mkdir(parents=True, exist_ok=True)
-    dropped = (() if keep_policy else POLICY_FILES) + (() if keep_reward else (REWARD, EVAL_ROLLOUTS))
+    scoring = (REWARD, EVAL_ROLLOUTS, CHECKSUM_FILE, RERECORDED_FILE)
+    dropped = (() if keep_policy else POLICY_FILES) + (() if keep_reward else scoring)
     for name in (n for n in KEPT if n not in dropped):
         if (job_dir / name).is_file():
             shutil.copy2(job_dir / name, dest / name)
-    if (job_dir / JOB_FILE).is_file():
+    if keep_reward and (job_dir / JOB_FILE).is_file():
         shutil.copy2(job_dir / JOB_FILE, dest / JOB_FILE)
-    elif (job_dir / CHECKSUM_FILE).is_file():
+    elif keep_reward and (job_dir / CHECKSUM_FILE).is_file():
         checksum = (job_dir / CHECKSUM_FILE).read_text().strip()
         if not (store / f"{checksum}.npz").is_file():
             store.mkdir(parents=True, exist_ok=True)
@@ -130,7 +134,7 @@ def agent_states_only(rollouts_npz: Path) -> None:
     that holds no more is left byte for byte."""
     with np.load(rollouts_npz) as rollouts:
         names, observations = rollouts.files, rollouts["observations"]
-    n_episodes = agent_state_episodes(observations.shape[1])
+    n_episodes = agent_state_episodes(*observations.shape[1:])
     if names == ["observations"] and len(observations) <= n_episodes:
         return
     tmp = rollouts_npz.with_name(rollouts_npz.name + ".tmp.npz")
@@ -177,6 +181,16 @@ def record_missing(jobs: list[Path], store: Path) -> None:
         print(f"{job}: {'recovered' if own else 're-recorded'}")
 
 
+def pictured_jobs(jobs: list[Path]) -> set[Path]:
+    """The jobs whose policies the report's pictures replay (``report.pictures.picture_records``: per env that
+    renders, the lowest-seed finished oracle and TEXB job): what ``--pictured-policies`` keeps the policy of."""
+    from irlbench.report.load import load_record
+    from irlbench.report.pictures import picture_records
+
+    finished = [load_record(job) for job in jobs if JobSummary.load(job).status == "ok"]
+    return {record.path for chosen in picture_records(finished).values() for record in chosen.values()}
+
+
 def job_dirs(root: Path) -> list[Path]:
     """Every job folder under ``root`` (``summary.find_job_dirs``, resolved) but those of a report or Hydra's logs."""
     root = root.resolve()
@@ -195,6 +209,11 @@ def main(argv: list[str] | None = None) -> None:
         "--policies", nargs="+", metavar="METHOD", help="keep the policies of these methods only (default: all)"
     )
     policies.add_argument("--no-policies", action="store_true", help="keep no policy (no command replays them)")
+    policies.add_argument(
+        "--pictured-policies",
+        action="store_true",
+        help="keep only the policies the report's pictures replay (run irlbench.robustness on the sweep first)",
+    )
     parser.add_argument(
         "--allow-dirty", action="store_true", help=f"archive jobs of a dirty tree too, where each holds its {GIT_DIFF}"
     )
@@ -229,12 +248,17 @@ def main(argv: list[str] | None = None) -> None:
                     f"{len(unstored)} jobs point to demonstrations stored nowhere above them nor in {store}, e.g. "
                     f"{unstored[0]}: run python -m irlbench.archive --in-place --record-missing on their archive"
                 )
+            pictured = pictured_jobs(jobs) if args.pictured_policies else None
             shutil.rmtree(args.dest, ignore_errors=True)
             for job in jobs:
                 method = JobSummary.load(job).method
                 # A transfer job's reward.pt is its source's, and no report replays its policy.
                 original = method != TRANSFER
-                wanted = not args.no_policies and (args.policies is None or method in args.policies)
+                wanted = (
+                    not args.no_policies
+                    and (args.policies is None or method in args.policies)
+                    and (pictured is None or job in pictured)
+                )
                 keep_policy = original and wanted
                 archive_job(
                     job,

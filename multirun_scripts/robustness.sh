@@ -8,10 +8,5 @@ python -m irlbench.robustness reports/data/pendulum-{paper,tuned} --no-progress-
 pendulum=$!
 python -m irlbench.robustness reports/data/tiago_reach-{paper,exbal-raw,tuned} --no-progress-bar
 wait "$pendulum"
-# push (issue 29): its own dynamics options (cube mass, table friction) beside the noise grid; every archived
-# policy of its sweeps that exist (multirun_scripts/tiago_push.sh)
-push=()
-for name in oracle paper texb-task exbal-raw; do
-  if [[ -d reports/data/tiago_push-$name ]]; then push+=("reports/data/tiago_push-$name"); fi
-done
-if ((${#push[@]})); then python -m irlbench.robustness "${push[@]}" --no-progress-bar; fi
+# TIAGo push: its own dynamics options (cube mass, table friction) beside the noise grid, run by
+# multirun_scripts/tiago_push.sh on each sweep before its archive keeps only the pictured policies

@@ -3,17 +3,23 @@
 # oracle gate fixes (docs/tiago_push.md, "The oracle gate"): first the oracle x 5 seeds; the gate holds when their
 # mean final success rate is at least 0.8, and only then the four methods x 5 seeds and TEXB on task features /
 # EXBAL on raw states x 5 (the 2 x 2). Each sweep is archived into reports/data as it finishes; re-running resumes
-# (finished jobs are skipped). Compute: about 50 CPU-min per job (probe 7: 52 min of wall time on one core), 35
-# jobs, about 29 CPU-hours, 15 hours on 2 cores (transfers and robustness: multirun_scripts/transfer_tiago_push.sh).
+# (finished jobs are skipped). Compute: 1,405-1,478 s per job beside one other (the gate's oracle jobs), 35 jobs,
+# about 14 CPU-hours, 7 hours on 2 cores, and robustness about 1-2 CPU-hours (transfers:
+# multirun_scripts/transfer_tiago_push.sh).
 # Offline, set MENAGERIE_ROOT to a local mujoco-menagerie tree.
 set -euo pipefail
 script_args=("$@")  # appended to every sweep
-run() {  # sweep name, then its overrides
+run() {  # sweep name, then its overrides: the sweep, the robustness of its policies, its archive
   local name=$1
   shift
   python -m irlbench.run -m dirty_tree=refuse demos.archive=reports/data env=tiago_push experiment=tiago_push sweep_name="$name" \
     seed="${SEEDS:-0,1,2,3,4}" hydra.launcher.n_jobs="${N_JOBS:-2}" "$@" "${script_args[@]}"
-  bash multirun_scripts/archive_sweep.sh "multirun/$name" "reports/data/$name"
+  # before the archive drops the policies no picture replays (the data budget, docs/reports.md); a job whose
+  # robustness.csv is complete, or that holds no policy (resumed from its archive), is skipped
+  if compgen -G "multirun/$name/*/policy.zip" >/dev/null; then
+    python -m irlbench.robustness "multirun/$name" --no-progress-bar
+  fi
+  KEEP_POLICIES=pictured bash multirun_scripts/archive_sweep.sh "multirun/$name" "reports/data/$name"
 }
 run tiago_push-oracle method=oracle
 python - reports/data/tiago_push-oracle <<'PY'

@@ -19,6 +19,7 @@ from irlbench.demos import (
     JOB_FILE,
     RERECORDED_FILE,
     STORE,
+    Demonstrations,
     Rerecording,
     job_demonstrations,
     record_expert,
@@ -167,7 +168,9 @@ def test_rollouts_keep_the_observations_of_the_episodes_the_report_reads(tmp_pat
 def test_the_report_reads_as_many_episodes_as_an_archive_keeps():
     from irlbench.report.load import agent_state_episodes
 
-    assert [agent_state_episodes(steps) for steps in (100, 200, 201, 1_000, 5_000)] == [20, 20, 19, 4, 1]
+    shapes = [(100, 18), (200, 3), (201, 3), (200, 28), (1_000, 2), (1_000, 17), (5_000, 1)]  # steps, obs_dim
+    # TIAGo reach, Pendulum, one step more, TIAGo push, 1,000 steps (the steps' cap), HalfCheetah, one long episode
+    assert [agent_state_episodes(*shape) for shape in shapes] == [20, 20, 19, 10, 4, 3, 1]
 
 
 def test_the_report_reads_the_first_episodes_of_the_final_evaluation_without_padding(tmp_path):
@@ -180,6 +183,32 @@ def test_the_report_reads_the_first_episodes_of_the_final_evaluation_without_pad
     assert states.shape == (20 * 4 - 1, 2)
     np.testing.assert_array_equal(states[:7], observations[:2].reshape(-1, 2)[:7])
     np.testing.assert_array_equal(states[-1], observations[19, 3])
+
+
+def test_pictured_policies_keeps_the_policies_the_reports_pictures_replay_and_no_other(trained_policy, tmp_path):
+    """The data budget's rule: per env that renders, the lowest-seed finished oracle and TEXB job."""
+    from tests.helpers import standalone_reward
+
+    sweep = tmp_path / "sweep"
+    jobs = {}
+    for method, seed, status in [
+        ("texb", 3, "ok"),
+        ("texb", 1, "ok"),
+        ("texb", 0, "failed"),
+        ("gail", 0, "ok"),
+        ("oracle", 2, "ok"),
+    ]:
+        job = sweep_job(sweep / f"{method}_seed{seed}", seed=seed)
+        summary = JobSummary.load(job)
+        summary.env, summary.method, summary.status = "tiago_reach", method, status
+        summary.overrides = [f"method={method}", f"seed={seed}"]
+        summary.save(job)
+        standalone_reward(job)
+        (job / "policy.zip").write_bytes(trained_policy.read_bytes())
+        jobs[method, seed] = job
+    archive_main([str(sweep), str(tmp_path / "archive"), "--pictured-policies"])
+    with_policy = {p.parent.name for p in (tmp_path / "archive").rglob("policy.zip")}
+    assert with_policy == {"texb_seed1", "oracle_seed2"}  # not seed 0's failed texb, nor gail's
 
 
 def test_a_transfer_job_keeps_neither_its_sources_reward_its_rollouts_nor_its_policy(trained_policy, tmp_path):
@@ -201,9 +230,13 @@ def test_a_transfer_job_keeps_neither_its_sources_reward_its_rollouts_nor_its_po
     for name in ("config.yaml", "metrics.csv", "reward.pt", "vecnormalize.pkl", "eval_rollouts.npz"):
         (job / name).write_text(name)
     (job / "policy.zip").write_bytes(trained_policy.read_bytes())
+    Demonstrations.from_episodes(
+        "Pendulum-v1", [np.zeros((3, 3), np.float32)], [np.ones((2, 1), np.float32)], [-1.5], [False]
+    ).save(job / "demos.npz")  # recorded by the trainer, read by no report
     archive_main([str(tmp_path / "sweep"), str(tmp_path / "archive")])
     kept = sorted(p.name for p in (tmp_path / "archive" / job.name).iterdir())
     assert kept == ["config.yaml", "metrics.csv", "summary.json"]
+    assert not (tmp_path / "demos").exists()  # nothing stored for it
 
 
 def archive_exit(argv: list[str], capsys) -> tuple[int, str]:

@@ -26,15 +26,21 @@ EVAL_ROLLOUTS = "eval_rollouts.npz"
 POLICY = "policy.zip"
 VECNORMALIZE = "vecnormalize.pkl"
 # The report's agent-visited states: the first episodes of the final evaluation (all 20 of protocol 2,
-# 20 of protocol 3's 50), fewer where 20 would hold more than AGENT_STATE_STEPS steps (HalfCheetah's 1,000-step
-# episodes: 4), so that an archive keeps only those (irlbench.archive) and stays within its data budget.
+# 20 of protocol 3's 50), fewer where 20 would hold more than AGENT_STATE_STEPS states or AGENT_STATE_VALUES
+# observation values, so that an archive keeps only those (irlbench.archive) and stays within its data budget
+# (docs/reports.md): Pendulum and TIAGo reach all 20, TIAGo push 10 (28 dimensions), HalfCheetah 3 (1,000 steps).
 AGENT_STATE_EPISODES = 20
-AGENT_STATE_STEPS = 4_000  # 20 episodes of Pendulum's and push's 200 steps
+AGENT_STATE_STEPS = 4_000  # 20 episodes of Pendulum's 200 steps
+AGENT_STATE_VALUES = 60_000  # 240 KB of float32; TIAGo reach's 20 x 100 x 18 = 36,000
 
 
-def agent_state_episodes(episode_steps: int) -> int:
-    """How many of the first final-evaluation episodes, each padded to ``episode_steps``, the report reads."""
-    return max(1, min(AGENT_STATE_EPISODES, AGENT_STATE_STEPS // episode_steps))
+def agent_state_episodes(episode_steps: int, obs_dim: int) -> int:
+    """How many of the first final-evaluation episodes, each padded to ``episode_steps`` states of ``obs_dim``
+    values, the report reads."""
+    return max(
+        1,
+        min(AGENT_STATE_EPISODES, AGENT_STATE_STEPS // episode_steps, AGENT_STATE_VALUES // (episode_steps * obs_dim)),
+    )
 
 
 @dataclass(frozen=True)
@@ -108,7 +114,7 @@ def _agent_states(job_dir: Path) -> np.ndarray | None:
         return None
     with np.load(job_dir / EVAL_ROLLOUTS) as rollouts:
         observations = rollouts["observations"]
-        return _states(observations[: agent_state_episodes(observations.shape[1])])
+        return _states(observations[: agent_state_episodes(*observations.shape[1:])])
 
 
 def load_record(job_dir: Path) -> JobRecord:
