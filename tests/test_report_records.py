@@ -163,17 +163,29 @@ def test_references_are_the_oracle_and_its_transfer_in_every_variant_and_protoco
 def test_a_revision_whose_training_code_changed_since_is_named_stale_and_an_unknown_one_is_not():
     import subprocess
 
-    from irlbench.report.provenance import REPO, RESULT_CODE, stale_revisions
+    from irlbench.report.provenance import REPO, job_result_paths, stale_revisions
 
     head = subprocess.run(
         ["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True, check=False
     ).stdout.strip()
     if not head:
         pytest.skip("not a git checkout")
-    if subprocess.run(["git", "diff", "--quiet", "HEAD", "--", *RESULT_CODE], cwd=REPO, check=False).returncode:
+    paths = {
+        *job_result_paths("tiago_push", "tiago_push", "oracle"),
+        *job_result_paths("halfcheetah", "tiago_push", "oracle"),
+    }
+    if subprocess.run(["git", "diff", "--quiet", "HEAD", "--", *paths], cwd=REPO, check=False).returncode:
         pytest.skip("the training code has uncommitted changes: HEAD itself differs from it")
     protocol_2 = "7433ee152684eaa69b169eb6fcc37e51e235e746"  # the committed TIAGo sweep's revision
-    assert stale_revisions([head, protocol_2, protocol_2, "unknown", "0" * 40]) == [protocol_2]
+    push = ("tiago_push", "tiago_push", "oracle")
+    assert stale_revisions(
+        [(head, *push), (protocol_2, *push), (protocol_2, *push), ("unknown", *push), ("0" * 40, *push)]
+    ) == [protocol_2]
+    # Since the push gate's revision only conf/demos/halfcheetah.yaml changed (at 8c38ce3), and d19ea76 preceded
+    # the gate's conf/ppo/tiago_push.yaml: a push job of the gate is current, HalfCheetah's file is not its own.
+    gate, before_gate = "8eaed71c7715da7a328c849c8b4b568da9768d56", "d19ea76"
+    assert stale_revisions([(gate, *push), (before_gate, *push)]) == [before_gate]
+    assert stale_revisions([(gate, "halfcheetah", "tiago_push", "oracle")]) == [gate]
 
 
 def test_pictures_show_the_defaults_job_else_the_first_variant():

@@ -19,7 +19,10 @@ if TYPE_CHECKING:
     from irlbench.report.load import JobRecord
 
 REPO = Path(__file__).resolve().parents[2]
-# Everything that can change a job's numbers: the loop, evaluation, methods, envs and their configs.
+# Everything that can change a job's numbers: the loop, evaluation, methods, envs and the scripted expert's
+# recording (any change to them counts), and the config files the job composed (``job_result_paths``): those of its
+# env, experiment and method only. Not irlbench/demo_sources.py: which file a job's demonstrations come from does
+# not change its numbers given the file, which the job keeps (demos.sha256).
 RESULT_CODE = (
     "irlbench/trainer.py",
     "irlbench/evaluation.py",
@@ -28,30 +31,40 @@ RESULT_CODE = (
     "irlbench/demos.py",
     "irlbench/algos",
     "irlbench/envs",
-    "conf/env",
-    "conf/ppo",
-    "conf/method",
-    "conf/demos",
-    "conf/experiment",
-    # An exported tuned config is a new option for the jobs that select it (their label names it), not a change
-    # to any other job's code; so adding one marks no earlier job stale (re-exporting over one goes unnoticed).
-    ":(exclude)conf/method/tuned",
 )
 
 
-def stale_revisions(revisions: list[str]) -> list[str]:
-    """The revisions (as given) at which ``RESULT_CODE`` differed from this checkout's files. A revision this
-    checkout cannot compare (``unknown``, not in its history, no git here) is left out: nothing is claimed."""
+def job_result_paths(env: str, experiment: str, method: str) -> tuple[str, ...]:
+    """``RESULT_CODE`` and the group files a job of ``env``, ``experiment`` and ``method`` composes
+    (conf/config.yaml's defaults: ``ppo`` and ``demos`` are named after the env). An exported tuned config
+    (``conf/method/tuned``) is a new option for the jobs that select it (their label names it), not a change to
+    any other job's code, and a tuned job's method file is its registry's: re-exporting over one goes unnoticed."""
+    return (
+        *RESULT_CODE,
+        *(f"conf/{group}/{env}.yaml" for group in ("env", "ppo", "demos")),
+        f"conf/experiment/{experiment}.yaml",
+        f"conf/method/{method}.yaml",
+        f"conf/method_experiment/{method}_{experiment}.yaml",
+    )
+
+
+def stale_revisions(jobs: list[tuple[str, str, str, str]]) -> list[str]:
+    """Of ``jobs``' (revision, env, experiment, method), the revisions (as given) at which a job's
+    ``job_result_paths`` differed from this checkout's files. A revision this checkout cannot compare (``unknown``,
+    not in its history, no git here) is left out: nothing is claimed."""
     stale = []
-    for revision in sorted(set(revisions)):
+    for revision, env, experiment, method in sorted(set(jobs)):
         commit = revision.removesuffix("+dirty")
         try:
             diff = subprocess.run(
-                ["git", "diff", "--quiet", commit, "--", *RESULT_CODE], cwd=REPO, capture_output=True, check=False
+                ["git", "diff", "--quiet", commit, "--", *job_result_paths(env, experiment, method)],
+                cwd=REPO,
+                capture_output=True,
+                check=False,
             )
         except OSError:  # no git executable
             return []
-        if diff.returncode == 1:  # 0: the same code; > 1: not a revision of this repository
+        if diff.returncode == 1 and revision not in stale:  # 0: the same code; > 1: not a revision of this repository
             stale.append(revision)
     return stale
 
@@ -65,8 +78,8 @@ def rerecorded_demonstrations(records: list[JobRecord]) -> list[str]:
         f"Demonstrations re-recorded: {n} of the {len(read)} jobs whose demonstrations this report reads (reward "
         f"recovery) trained on demonstrations that were not kept; the report reads the scripted expert's recording "
         f"of the same env, count and seed, made with irlbench {revision[:7]} on {platform}, which may differ from "
-        f"the originals in their last bits (another BLAS kernel or mujoco version): each job's `{RERECORDED_FILE}` "
-        "has both checksums."
+        f"the originals (another BLAS kernel or mujoco version: last-bit differences that the expert's closed loop "
+        f"can grow to millimetres, docs/protocol.md): each job's `{RERECORDED_FILE}` has both checksums."
         for (platform, revision), n in sorted(rerecorded.items())
     ]
 
