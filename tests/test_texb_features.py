@@ -146,10 +146,12 @@ def test_task_features_are_refused_where_the_env_defines_none(monkeypatch, tmp_p
 @pytest.mark.slow
 @pytest.mark.parametrize("env", ["tiago_reach", "tiago_push"])
 def test_task_feature_smoke_run_on_tiago(cli, env):
+    """TEXB end to end on each TIAGo task (raw states: the Pendulum runs' code path, tests/test_cli.py)."""
     cheap = ("experiment.n_eval_episodes=2", "experiment.n_final_eval_episodes=3")
     run_dir, _ = cli(f"env={env}", "method=texb", "method.features=task", *cheap)
     summary = read_summary(run_dir)
     assert summary["status"] == "ok", summary["error"]
+    assert summary["env"] == env and summary["reference"]["expert_success_rate"] >= 0.9
     # reward.pt takes the env's raw observations and equals the reward the job trained (its state_dict)
     observations = np.load(run_dir / "eval_rollouts.npz")["observations"]
     states = torch.as_tensor(observations.reshape(-1, observations.shape[-1]))

@@ -329,10 +329,9 @@ def test_task_features_are_the_documented_quantities():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("method", [("method=texb",), ("method=exbal", "method.features=task")])
-def test_smoke_runs_on_tiago_push(cli, method):
+def test_exbal_smoke_run_on_tiago_push(cli):  # TEXB's: tests/test_texb_features.py
     cheap = ("experiment.n_eval_episodes=2", "experiment.n_final_eval_episodes=3", "ppo.n_envs=4")
-    run_dir, _ = cli("env=tiago_push", *method, *cheap)
+    run_dir, _ = cli("env=tiago_push", "method=exbal", "method.features=task", *cheap)
     summary = read_summary(run_dir)
     assert summary["status"] == "ok", summary["error"]
     assert summary["env"] == "tiago_push" and summary["reference"]["expert_success_rate"] >= 0.9

@@ -28,7 +28,6 @@ from irlbench.envs.tiago_reach import (
     tiago_state_reward,
 )
 from irlbench.errors import ConfigError, RenderUnavailableError
-from tests.conftest import read_summary
 
 HORIZON = ENVS["tiago_reach"].horizon
 
@@ -189,15 +188,6 @@ def test_nominal_pose_is_identity_and_box_corners_are_reachable(env):
     for corner in itertools.product(*zip(TARGET_POS_LOW, TARGET_POS_HIGH)):
         d_pos, d_rot = ik.solve(np.array(corner), np.zeros(3), nominal, iters=150)
         assert d_pos < 5e-3 and d_rot < 2e-2, (corner, d_pos, d_rot)
-
-
-@pytest.mark.slow
-def test_texb_smoke_run_on_tiago_reach(cli):
-    run_dir, _ = cli("method=texb", "env=tiago_reach", "experiment.n_final_eval_episodes=10")  # 50: 20 s more
-    summary = read_summary(run_dir)
-    assert summary["status"] == "ok", summary["error"]
-    assert summary["env"] == "tiago_reach" and summary["reference"]["expert_success_rate"] >= 0.9
-    assert (run_dir / "reward.pt").is_file()
 
 
 def test_the_registry_is_the_one_source_of_the_horizon():
