@@ -143,6 +143,8 @@ def uneven_budget_runs(tmp_path_factory):
             *method_overrides(name, tmp),
             "experiment.total_timesteps=2500",
             "experiment.eval_every=1500",
+            "experiment.n_eval_episodes=2",  # the evaluations' timesteps are what these tests read
+            "experiment.n_final_eval_episodes=2",
             f"demos.cache_dir={tmp / 'demos'}",
         )
         summary = Job(run, tmp / name).execute()

@@ -258,27 +258,22 @@ def test_markdown_table_escapes_cells():
 
 
 # -- reports from a real sweep -----------------------------------------------------------------------
+COMMITTED = REPO / "reports" / "data"
+
+
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory) -> Path:
-    """texb and oracle, seeds 0 and 1, smoke budget: one real multirun per test session."""
+    """texb and oracle, seeds 0 and 1: four committed jobs of pendulum-paper (a real sweep's output, as a user's
+    archive holds it) and their demonstrations, in a folder of their own. The current trainer's output is read
+    by the report in tests/test_sweep.py's five-method sweep."""
     root = tmp_path_factory.mktemp("report_sweep")
-    # conftest's run_cli puts overrides before any flag, and Hydra wants -m first: same call, -m first.
-    args = [
-        sys.executable,
-        "-m",
-        "irlbench.run",
-        "-m",
-        "method=texb,oracle",
-        "seed=0,1",
-        "experiment=smoke",
-        "progress_bar=false",
-        f"hydra.sweep.dir={root / 'sweep'}",
-        f"demos.cache_dir={root / 'demos'}",
-    ]
-    proc = subprocess.run(
-        args, cwd=root, check=False, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)}
-    )
-    assert proc.returncode == 0, proc.stderr
+    for method in ("texb", "oracle"):
+        for seed in (0, 1):
+            job = COMMITTED / "pendulum-paper" / f"env=pendulum,experiment=paper,method={method},seed={seed}"
+            shutil.copytree(job, root / "sweep" / job.name)
+            demos = f"{(job / 'demos.sha256').read_text().strip()}.npz"
+            (root / "demos").mkdir(exist_ok=True)
+            shutil.copy(COMMITTED / "demos" / demos, root / "demos" / demos)
     return root / "sweep"
 
 
@@ -347,12 +342,11 @@ def _add_job(sweep_dir: Path, template: Path, **changes) -> Path:
     summary.update(changes)
     summary.pop("final")
     for artifact in ("reward.pt", "eval_rollouts.npz", "policy.zip"):
-        (job / artifact).unlink()
+        (job / artifact).unlink(missing_ok=True)
     (job / "summary.json").write_text(json.dumps(summary))
     return job
 
 
-@pytest.mark.slow
 @pytest.mark.slow
 def test_report_lists_failed_and_diverged_jobs_from_several_folders(sweep, tmp_path):
     extra = tmp_path / "extra_sweep"
@@ -369,7 +363,6 @@ def test_report_lists_failed_and_diverged_jobs_from_several_folders(sweep, tmp_p
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_report_of_a_sweep_where_every_job_failed(sweep, tmp_path):
     only_failed = tmp_path / "failed_sweep"
     job = _add_job(only_failed, next(sweep.glob("**/summary.json")).parent, status="failed", error="OSError: x")
@@ -381,7 +374,6 @@ def test_report_of_a_sweep_where_every_job_failed(sweep, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_report_refuses_to_replace_a_folder_that_is_not_a_report(sweep, tmp_path):
     (tmp_path / "precious.txt").write_text("keep me")
     with pytest.raises(ReportError, match="not a report folder"):
@@ -390,10 +382,10 @@ def test_report_refuses_to_replace_a_folder_that_is_not_a_report(sweep, tmp_path
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_hydra_callback_builds_the_sweep_report_and_never_raises(sweep, tmp_path, caplog):
     copy = tmp_path / "sweep"
     shutil.copytree(sweep, copy)
+    shutil.copytree(sweep.parent / "demos", tmp_path / "demos")
     BuildReport().on_multirun_end(OmegaConf.create({"hydra": {"sweep": {"dir": str(copy)}}}))
     assert (copy / "report" / "report.md").is_file()
     with caplog.at_level(logging.ERROR):
@@ -481,7 +473,6 @@ def test_every_setting_that_can_change_a_result_makes_a_variant():
     )
 
 
-@pytest.mark.slow
 @pytest.mark.slow
 def test_target_method_of_the_improvement_probabilities(sweep, tmp_path):
     report = build_report([sweep], tmp_path / "out", reps=REPS, target="oracle").read_text()
