@@ -188,6 +188,32 @@ def test_a_revision_whose_training_code_changed_since_is_named_stale_and_an_unkn
     assert stale_revisions([(gate, "halfcheetah", "tiago_push", "oracle")]) == [gate]
 
 
+def test_a_variants_staleness_is_judged_on_its_registry_methods_config_file():
+    """texb[features=task] composes conf/method/texb.yaml: that is the file the warning checks and names."""
+    import pandas as pd
+
+    from irlbench.report.summary import _data_warnings
+
+    protocol_2 = "7433ee152684eaa69b169eb6fcc37e51e235e746"  # a revision whose training code has changed since
+    jobs = pd.DataFrame(
+        [
+            {
+                "method": "texb[features=task]",
+                "algorithm": "texb",
+                "env": "tiago_reach",
+                "experiment": "tiago",
+                "status": "ok",
+                "protocol_version": 3,
+                "git_revision": protocol_2,
+                "seed": seed,
+            }
+            for seed in range(5)
+        ]
+    )
+    (warning,) = [line for line in _data_warnings(jobs) if "have changed since" in line]
+    assert "conf/method/texb.yaml" in warning and "texb[features=task].yaml" not in warning
+
+
 def test_pictures_show_the_defaults_job_else_the_first_variant():
     """A variant-only sweep (the long-budget one) still gets its pictures; where the defaults ran, they are shown."""
 

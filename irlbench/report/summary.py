@@ -100,12 +100,13 @@ def _data_warnings(jobs: pd.DataFrame) -> list[str]:
             f"(revisions {revisions}), older than this irlbench's {PROTOCOL_VERSION} ({changes}); their numbers "
             "are not comparable with later runs."
         )
-    keys = jobs[["git_revision", "env", "experiment", "method"]].astype(str)
+    # the registry's name (``algorithm``), not the label: a variant's method file is its registry's
+    keys = jobs[["git_revision", "env", "experiment", "algorithm"]].astype(str)
     stale = provenance.stale_revisions(list(keys.itertuples(index=False, name=None)))
     if stale:
         shown = ", ".join(dict.fromkeys(rev[:7] for rev in stale))  # a revision once, dirty or not
         first = keys[keys["git_revision"] == stale[0]].iloc[0]
-        paths = provenance.job_result_paths(first["env"], first["experiment"], first["method"])
+        paths = provenance.job_result_paths(first["env"], first["experiment"], first["algorithm"])
         lines.append(
             f"Warning: jobs of revisions {shown} ran on training and evaluation code or configs that have changed "
             f"since (e.g. `git diff {stale[0][:7]} -- {shlex.join(paths)}`): whether this irlbench gives "
