@@ -89,7 +89,13 @@ def test_ctrl_c_on_the_cli_exits_130_in_one_line_with_the_job_recorded_as_interr
     job_dir = tmp_path / "job"
     args = [sys.executable, "-m", "irlbench.run", "experiment=smoke", "progress_bar=false", f"hydra.run.dir={job_dir}"]
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen(args, cwd=tmp_path, env=env, stderr=subprocess.PIPE, text=True)
+    # SIGINT's default action in the job, whatever the test runner's: a shell's background job ignores SIGINT, its
+    # children inherit an ignored signal, and Python then raises no KeyboardInterrupt; a handled one is reset by exec
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        proc = subprocess.Popen(args, cwd=tmp_path, env=env, stderr=subprocess.PIPE, text=True)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     deadline = time.monotonic() + 120
     while not (job_dir / "partial" / "metrics.csv").is_file() and time.monotonic() < deadline:
         time.sleep(0.2)
