@@ -35,6 +35,7 @@ from __future__ import annotations
 import argparse
 import shutil
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -181,13 +182,24 @@ def record_missing(jobs: list[Path], store: Path) -> None:
         print(f"{job}: {'recovered' if own else 're-recorded'}")
 
 
+@dataclass(frozen=True)
+class _PictureCandidate:
+    """What ``picture_records`` reads of a job: a full ``JobRecord`` would load the demonstrations, which a sweep
+    resumed from its archive holds only in the archive's store."""
+
+    path: Path
+    summary: JobSummary
+    label: str
+
+
 def pictured_jobs(jobs: list[Path]) -> set[Path]:
     """The jobs whose policies the report's pictures replay (``report.pictures.picture_records``: per env that
     renders, the lowest-seed finished oracle and TEXB job): what ``--pictured-policies`` keeps the policy of."""
-    from irlbench.report.load import load_record
     from irlbench.report.pictures import picture_records
+    from irlbench.report.variant import summary_variant
 
-    finished = [load_record(job) for job in jobs if JobSummary.load(job).status == "ok"]
+    summaries = {job: JobSummary.load(job) for job in jobs}
+    finished = [_PictureCandidate(job, s, summary_variant(s).label) for job, s in summaries.items() if s.status == "ok"]
     return {record.path for chosen in picture_records(finished).values() for record in chosen.values()}
 
 

@@ -3,6 +3,7 @@ state, no critic: the same actions from PPO.load) and its demonstrations as the 
 store beside the archive; jobs of a dirty tree only with their diff."""
 
 import io
+import shutil
 import zipfile
 from pathlib import Path
 from types import SimpleNamespace
@@ -206,9 +207,13 @@ def test_pictured_policies_keeps_the_policies_the_reports_pictures_replay_and_no
         standalone_reward(job)
         (job / "policy.zip").write_bytes(trained_policy.read_bytes())
         jobs[method, seed] = job
-    archive_main([str(sweep), str(tmp_path / "archive"), "--pictured-policies"])
-    with_policy = {p.parent.name for p in (tmp_path / "archive").rglob("policy.zip")}
+    archive_main([str(sweep), str(tmp_path / "data" / "archive"), "--pictured-policies"])
+    with_policy = {p.parent.name for p in (tmp_path / "data" / "archive").rglob("policy.zip")}
     assert with_policy == {"texb_seed1", "oracle_seed2"}  # not seed 0's failed texb, nor gail's
+    # a sweep resumed from its archive (copied back, its demonstrations in the archive's store only) archives again
+    shutil.copytree(tmp_path / "data" / "archive", tmp_path / "multirun" / "archive")
+    archive_main([str(tmp_path / "multirun" / "archive"), str(tmp_path / "data" / "archive"), "--pictured-policies"])
+    assert {p.parent.name for p in (tmp_path / "data" / "archive").rglob("policy.zip")} == with_policy
 
 
 def test_a_transfer_job_keeps_neither_its_sources_reward_its_rollouts_nor_its_policy(trained_policy, tmp_path):
