@@ -4,8 +4,9 @@
 # mean final success rate is at least 0.8, and only then the four methods x 5 seeds and TEXB on task features /
 # EXBAL on raw states x 5 (the 2 x 2). Each sweep is archived into reports/data as it finishes; re-running resumes
 # (finished jobs are skipped). Compute: 1,405-1,478 s per job beside one other (the gate's oracle jobs), 35 jobs,
-# about 14 CPU-hours, 7 hours on 2 cores, and robustness about 1-2 CPU-hours (transfers:
-# multirun_scripts/transfer_tiago_push.sh).
+# about 14 CPU-hours, 7 hours on 2 cores; robustness one job at a time, the oracle's 5 in 51 min of wall time beside
+# 2-3 other processes (2026-12-22; a seed's other jobs share its expert and random levels), so about 2-5 hours for
+# the 35 (transfers: multirun_scripts/transfer_tiago_push.sh).
 # Offline, set MENAGERIE_ROOT to a local mujoco-menagerie tree.
 set -euo pipefail
 script_args=("$@")  # appended to every sweep
