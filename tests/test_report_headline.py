@@ -91,6 +91,15 @@ def test_the_headline_ranks_each_variant_set_and_compares_each_method_with_its_n
     assert table.loc["texb", "success_rate"] == pytest.approx(0.25) and pd.isna(table.loc["gail", "success_rate"])
 
 
+def test_the_next_ranked_cell_gives_no_verdict_where_either_side_has_fewer_than_three_runs():
+    scores = {"gail": [0.85, 0.9, 0.95], "texb": [0.4, 0.5], "exbal": [0.1, 0.2, 0.45], "twcirl": [0.0, 0.05, 0.02]}
+    view = headline.headline_view(_headline(_ok(scores))).set_index("method")
+    assert view.loc["1. gail", "vs. next-ranked"] == "no verdict vs texb (fewer than 3 runs on a side)"
+    assert view.loc["2. texb", "vs. next-ranked"] == "no verdict vs exbal (fewer than 3 runs on a side)"
+    assert view.loc["3. exbal", "vs. next-ranked"].startswith("P(> twcirl) = 1.00 [")
+    assert view.loc["4. twcirl", "vs. next-ranked"] == "lowest of its set"
+
+
 def test_the_headline_states_transfer_robustness_and_claims_per_method():
     table = _headline(_ok(SCORES)).set_index("method")
     assert table.loc["gail", "transfer"] == "same env: transfers; env.kwargs.m=1.2: does not transfer"

@@ -37,6 +37,7 @@ COLUMNS = [
     "success_ci_low",
     "success_ci_high",
     "next_method",
+    "next_n_runs",
     "p_over_next",
     "p_over_next_ci_low",
     "p_over_next_ci_high",
@@ -168,6 +169,7 @@ def headline_table(
                         "success_ci_low": np.nan if rate is None else rate.ci_low,
                         "success_ci_high": np.nan if rate is None else rate.ci_high,
                         "next_method": None if after is None else after.method,
+                        "next_n_runs": np.nan if after is None else after.n_runs,
                         "p_over_next": np.nan if p is None else p.point,
                         "p_over_next_ci_low": np.nan if p is None else p.low,
                         "p_over_next_ci_high": np.nan if p is None else p.high,
@@ -184,18 +186,23 @@ def _interval(point, low, high) -> str:
     return "n/a" if pd.isna(point) else f"{point:.2f} [{low:.2f}, {high:.2f}]"
 
 
+def _versus_next(row) -> str:
+    """The "vs. next-ranked" cell: P(row > next) with its CI, or no verdict where either side has fewer than
+    ``stats.MIN_RUNS`` runs (the summary's and the claims' rule; headline.csv keeps the number)."""
+    if pd.isna(row.next_method):
+        return "lowest of its set"
+    if min(row.n_runs, row.next_n_runs) < stats.MIN_RUNS:
+        return f"no verdict vs {row.next_method} (fewer than {stats.MIN_RUNS} runs on a side)"
+    return f"P(> {row.next_method}) = {_interval(row.p_over_next, row.p_over_next_ci_low, row.p_over_next_ci_high)}"
+
+
 def headline_view(table: pd.DataFrame) -> pd.DataFrame:
     """The headline table as report.md shows it."""
     claims = [
         "n/a" if pd.isna(a) else f"{int(a)} / {int(b)}"
         for a, b in zip(table["claims_confirmed"], table["claims_contradicted"])
     ]
-    versus = [
-        "lowest of its set" if pd.isna(p) else f"P(> {other}) = {_interval(p, low, high)}"
-        for other, p, low, high in zip(
-            table["next_method"], table["p_over_next"], table["p_over_next_ci_low"], table["p_over_next_ci_high"]
-        )
-    ]
+    versus = [_versus_next(row) for row in table.itertuples()]
     view = pd.DataFrame(
         {
             "env": table["env"],
