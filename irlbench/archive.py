@@ -6,7 +6,9 @@ finished jobs, and archiving the grown sweep keeps them as they were.
 Per job, only what a report or a documented command reads, each once:
 
 - ``summary.json``, ``config.yaml``, ``metrics.csv``, ``reward.pt``: the report; ``eval_rollouts.npz``
-  cut to what the report reads: the observations of its first episodes (``report.load.agent_state_episodes``);
+  cut to what the report reads: the observations of its first episodes (``report.load.agent_state_episodes``),
+  and none where the report reads no agent states (``agent_states_read``: an env without a state reward, a
+  reward r(s, a));
 - ``policy.zip`` and ``vecnormalize.pkl`` (pictures, ``irlbench.robustness``, evaluating a saved policy
   elsewhere; ``--pictured-policies``: only those the pictures replay, the data budget's rule), the policy
   re-saved as the policy that acts: SB3 stores Adam's moments beside the weights (two
@@ -54,6 +56,7 @@ from irlbench.demos import (
     store_demonstrations,
     stored_file,
 )
+from irlbench.envs import ENVS
 from irlbench.errors import DemonstrationsError, InputError, fail
 from irlbench.policy_files import acting_policy
 from irlbench.report.load import EVAL_ROLLOUTS, agent_state_episodes
@@ -143,6 +146,14 @@ def agent_states_only(rollouts_npz: Path) -> None:
     tmp.replace(rollouts_npz)
 
 
+def agent_states_read(summary: JobSummary) -> bool:
+    """Whether a report reads the job's agent states: only reward recovery does, and only for a reward r(s) on an
+    env with a state reward (``report.recovery.job_recovery``). An env this process does not know keeps them."""
+    if summary.reward_takes_actions:
+        return False
+    return summary.env not in ENVS or ENVS[summary.env].has_state_reward
+
+
 def slim_job(job_dir: Path, store: Path) -> None:
     """In place: the demonstrations into ``store`` (the job keeps their checksum), the evaluation rollouts to
     what the report reads, the policy to the policy that acts (``acting_policy``)."""
@@ -151,7 +162,10 @@ def slim_job(job_dir: Path, store: Path) -> None:
         (job_dir / CHECKSUM_FILE).write_text(checksum + "\n")
         (job_dir / JOB_FILE).unlink()
     if (job_dir / EVAL_ROLLOUTS).is_file():
-        agent_states_only(job_dir / EVAL_ROLLOUTS)
+        if agent_states_read(JobSummary.load(job_dir)):
+            agent_states_only(job_dir / EVAL_ROLLOUTS)
+        else:
+            (job_dir / EVAL_ROLLOUTS).unlink()
     if (job_dir / POLICY).is_file():
         acting_policy(job_dir / POLICY, job_dir / POLICY)
 

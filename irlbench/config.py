@@ -41,7 +41,7 @@ if not OmegaConf.has_resolver("irlbench_result_neutral_keys"):
 # YAML is read) and the demonstrations' machine-local settings, which no experiment sets.
 SCHEMA_DEFAULTS = {
     "MethodConfig": ("name",),
-    "DemosConfig": ("cache_dir", "archive", "path", "expert", "expert_algo"),
+    "DemosConfig": ("cache_dir", "archive", "path", "expert", "expert_algo", "recording_seed"),
 }
 
 
@@ -181,6 +181,9 @@ class DemosConfig:
     path: str | None = None  # an .npz, an imitation trajectories directory or a Minari dataset (irlbench.demo_sources)
     expert: str | None = None  # an SB3 model zip whose deterministic episodes are the demonstrations
     expert_algo: str | None = None  # its algorithm, ppo or sac; null: read from the zip (irlbench.expert)
+    # The seed of the recording every job trains on (the scripted expert's or ``expert``'s); null: each job's own
+    # seed. One fixed set for all seeds is imitation's benchmark protocol (conf/demos/halfcheetah.yaml).
+    recording_seed: int | None = None
 
     def __post_init__(self):
         require(
@@ -201,6 +204,12 @@ class DemosConfig:
             "demos.expert_algo",
             "ppo, sac or null (read from the zip)",
             self.expert_algo,
+        )
+        require(
+            self.recording_seed is None or self.recording_seed >= 0,
+            "demos.recording_seed",
+            "null (each job's own seed) or a seed >= 0",
+            self.recording_seed,
         )
         require(
             self.archive is None or Path(self.archive).expanduser().is_dir(),

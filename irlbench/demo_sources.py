@@ -62,17 +62,23 @@ def demonstrations_for(run: RunConfig, env: gym.Env) -> Demonstrations:
                 f"{cfg.n_trajectories}: set demos.n_trajectories={demos.n_trajectories} (all of them are used)"
             )
         return demos
+    seed = recording_seed(run)
     stored = (
-        archived_recording(cfg.archive, run.env.name, cfg.n_trajectories, run.seed, cfg.expert) if cfg.archive else None
+        None if not cfg.archive else archived_recording(cfg.archive, run.env.name, cfg.n_trajectories, seed, cfg.expert)
     )
     if stored is not None:
         log.info("demonstrations: %s, the recording the archive %s's jobs trained on", stored, cfg.archive)
         return _checked(load_stored(stored), env, f"demos.archive's {stored}")
     if cfg.expert:
-        return record_policy(expert_policy_of(run, env), env.spec.id, cfg.n_trajectories, run.seed)
-    demos = load_or_record(run.env.name, cfg.n_trajectories, run.seed, cfg.cache_dir)
+        return record_policy(expert_policy_of(run, env), env.spec.id, cfg.n_trajectories, seed)
+    demos = load_or_record(run.env.name, cfg.n_trajectories, seed, cfg.cache_dir)
     demos.check_matches(env)
     return demos
+
+
+def recording_seed(run: RunConfig) -> int:
+    """The seed of the recording the job trains on: ``demos.recording_seed``, else the job's own."""
+    return run.seed if run.demos.recording_seed is None else run.demos.recording_seed
 
 
 def archived_recording(
@@ -94,7 +100,8 @@ def archived_recording(
         demos = config["demos"]
         if demos.get("path"):
             continue
-        source = (config["env"]["name"], demos["n_trajectories"], config["seed"], _resolved(demos.get("expert")))
+        seed_of_job = config["seed"] if demos.get("recording_seed") is None else demos["recording_seed"]
+        source = (config["env"]["name"], demos["n_trajectories"], seed_of_job, _resolved(demos.get("expert")))
         if source != wanted:
             continue
         checksum = checksum_file.read_text().strip()

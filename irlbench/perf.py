@@ -462,6 +462,7 @@ def protocol_env_steps(run, periodic_evaluations: int) -> int:
 def overhead(env: str, steps: int, runs: int, method: str, overrides: list[str]) -> None:
     import pandas as pd
 
+    from irlbench.demo_sources import recording_seed
     from irlbench.demos import load_or_record
     from irlbench.envs import ENVS as REGISTRY
     from irlbench.summary import JobSummary
@@ -469,7 +470,7 @@ def overhead(env: str, steps: int, runs: int, method: str, overrides: list[str])
     run = compose_job(env, steps, method, overrides)  # checks the config before any timing
     name = run.env.name  # the registry's: gym:<id> for env=gym
     if REGISTRY[name].has_expert and not run.demos.path:  # recorded once: every job finds them cached
-        load_or_record(name, run.demos.n_trajectories, run.seed, run.demos.cache_dir)
+        load_or_record(name, run.demos.n_trajectories, recording_seed(run), run.demos.cache_dir)
     walls, cpus, peaks = {"job": [], "bare": []}, {"job": [], "bare": []}, {"job": [], "bare": []}
     timings, periodic = [], []
     with tempfile.TemporaryDirectory() as tmp:

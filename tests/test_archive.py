@@ -5,6 +5,7 @@ store beside the archive; jobs of a dirty tree only with their diff."""
 import io
 import shutil
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -214,6 +215,22 @@ def test_pictured_policies_keeps_the_policies_the_reports_pictures_replay_and_no
     shutil.copytree(tmp_path / "data" / "archive", tmp_path / "multirun" / "archive")
     archive_main([str(tmp_path / "multirun" / "archive"), str(tmp_path / "data" / "archive"), "--pictured-policies"])
     assert {p.parent.name for p in (tmp_path / "data" / "archive").rglob("policy.zip")} == with_policy
+
+
+@pytest.mark.parametrize(
+    ("env", "reward_inputs", "kept"),
+    [("halfcheetah", None, False), ("pendulum", "state_action", False), ("pendulum", None, True)],
+    ids=["no state reward", "r(s, a)", "r(s) with a state reward"],
+)
+def test_agent_states_are_kept_only_where_a_report_scores_the_reward_on_them(tmp_path, env, reward_inputs, kept):
+    job = sweep_job(tmp_path / "sweep" / "job")
+    summary = JobSummary.load(job)
+    details = {} if reward_inputs is None else {"reward_inputs": reward_inputs}
+    replace(summary, env=env, method_details=details).save(job)
+    np.savez_compressed(job / "eval_rollouts.npz", observations=np.ones((2, 3, 4)))
+    archive_main([str(tmp_path / "sweep"), str(tmp_path / "archive")])
+    assert (tmp_path / "archive" / "job" / "eval_rollouts.npz").is_file() == kept
+    assert (tmp_path / "archive" / "job" / "summary.json").is_file()
 
 
 def test_a_transfer_job_keeps_neither_its_sources_reward_its_rollouts_nor_its_policy(trained_policy, tmp_path):

@@ -303,6 +303,32 @@ def test_a_recording_the_archive_holds_is_trained_on_rather_than_recorded_again(
     assert cache.is_dir() and recorded.lengths.tolist() == [200, 200]
 
 
+def test_a_recording_seed_gives_every_job_that_seeds_recording_here_and_from_the_archive(tmp_path, env):
+    cache = tmp_path / "cache"
+
+    def trained_on(seed: int, *extra: str) -> Demonstrations:
+        run = compose_run("demos.n_trajectories=2", f"demos.cache_dir={cache}", f"seed={seed}", *extra)
+        return demonstrations_for(run, env)
+
+    own = {seed: trained_on(seed).checksum() for seed in (3, 5)}
+    assert own[3] != own[5]
+    assert trained_on(5, "demos.recording_seed=3").checksum() == own[3]  # recorded here: seed 3's episodes
+    archive = tmp_path / "archive"
+    hand = Demonstrations.from_episodes("Pendulum-v1", OBSERVATIONS, ACTIONS, RETURNS, SUCCESSES)
+    archived_job(archive, "texb_seed1", hand, seed=1, recording_seed=4)  # seed 1 trained on seed 4's recording
+    assert trained_on(2, f"demos.archive={archive}", "demos.recording_seed=4").checksum() == hand.checksum()
+    assert trained_on(4, f"demos.archive={archive}").checksum() == hand.checksum()
+    assert trained_on(1, f"demos.archive={archive}").checksum() != hand.checksum()  # its own seed's: recorded here
+
+
+def test_a_negative_recording_seed_is_refused_in_one_line():
+    with pytest.raises(ConfigError) as err:
+        compose_run("demos.recording_seed=-1")
+    assert str(err.value) == (
+        "invalid config: demos.recording_seed must be null (each job's own seed) or a seed >= 0 (got -1)"
+    )
+
+
 def test_two_recordings_of_one_source_in_the_archive_are_refused_naming_both(tmp_path, env):
     archive = tmp_path / "archive"
     hand = Demonstrations.from_episodes("Pendulum-v1", OBSERVATIONS, ACTIONS, RETURNS, SUCCESSES)

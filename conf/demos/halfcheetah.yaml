@@ -6,4 +6,5 @@ defaults:
   - demos_config
   - _self_
 n_trajectories: 10  # 10,000 transitions: GAIL's published discriminator batch takes 8,192 a step
+recording_seed: 0  # every seed trains on one fixed set of the expert's episodes, as imitation's benchmark does
 expert: reports/data/halfcheetah-expert/expert.zip
