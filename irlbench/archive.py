@@ -41,6 +41,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from irlbench.algos.transfer import TRANSFER
 from irlbench.demos import (
@@ -183,13 +184,16 @@ def adopt_recording(job_dir: Path, demos: Demonstrations, store: Path, code_revi
 
 def record_missing(jobs: list[Path], store: Path) -> None:
     """``adopt_recording`` for every job in ``unstored_demonstrations(jobs)``, with this checkout's
-    ``record_expert``, each (env, n_trajectories, seed) recorded once."""
+    ``record_expert``, each (env, n_trajectories, seed) recorded once (the seed: the job's ``demos.recording_seed``
+    where it set one)."""
     from irlbench.trainer import git_revision  # the trainer's imports (SB3) only where something is recorded
 
     recordings: dict[tuple[str, int, int], Demonstrations] = {}
     revision = git_revision()
     for job in unstored_demonstrations(jobs, store):
-        source = scripted_source(job)
+        env, n_trajectories, seed = scripted_source(job)
+        recording_seed = OmegaConf.load(job / "config.yaml").demos.get("recording_seed")
+        source = (env, n_trajectories, seed if recording_seed is None else int(recording_seed))
         if source not in recordings:
             recordings[source] = record_expert(*source)
         own = adopt_recording(job, recordings[source], store, revision)

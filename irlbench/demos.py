@@ -533,5 +533,4 @@ def scripted_source(job_dir: str | Path) -> tuple[str, int, int]:
         raise DemonstrationsError(f"job {job_dir} trained on the demonstrations file {config.demos.path}")
     if config.demos.get("expert"):
         raise DemonstrationsError(f"job {job_dir} trained on demonstrations of the expert {config.demos.expert}")
-    seed = config.seed if config.demos.get("recording_seed") is None else config.demos.recording_seed
-    return str(config.env.name), int(config.demos.n_trajectories), int(seed)
+    return str(config.env.name), int(config.demos.n_trajectories), int(config.seed)

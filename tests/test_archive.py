@@ -306,14 +306,19 @@ def test_a_resumed_sweep_archives_into_the_store_that_holds_its_demonstrations(t
 def test_an_archive_without_its_store_is_recorded_again_and_says_where_not_bit_for_bit(tmp_path, capsys):
     archive = tmp_path / "old_archives" / "sweep"
     recovered, rerecorded = sweep_job(archive / "recovered", seed=6), sweep_job(archive / "rerecorded", seed=7)
+    shared = sweep_job(archive / "shared", seed=8)  # trained on seed 6's recording (demos.recording_seed)
+    config = OmegaConf.load(shared / "config.yaml")
+    config.demos.recording_seed = 6
+    OmegaConf.save(config, shared / "config.yaml")
     original = "0f" * 32  # what another platform recorded for seed 7
-    for job, checksum in ((recovered, record_expert("pendulum", 3, seed=6).checksum()), (rerecorded, original)):
+    seed_6 = record_expert("pendulum", 3, seed=6).checksum()
+    for job, checksum in ((recovered, seed_6), (rerecorded, original), (shared, seed_6)):
         (job / JOB_FILE).unlink()  # an archive from before the store: the checksum alone
         (job / CHECKSUM_FILE).write_text(checksum + "\n")
         (job / "reward.pt").write_text("a reward")
     archive_main(["--in-place", str(archive), "--record-missing"])
     assert f"{rerecorded}: re-recorded" in capsys.readouterr().out
-    assert not (recovered / RERECORDED_FILE).exists()
+    assert not (recovered / RERECORDED_FILE).exists() and not (shared / RERECORDED_FILE).exists()
     again = record_expert("pendulum", 3, seed=7).checksum()
     note = Rerecording.load(rerecorded)
     assert (note.original, note.stored) == (original, again) and "numpy" in note.platform
