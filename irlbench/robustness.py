@@ -6,7 +6,8 @@ For each finished job (status ok, with ``policy.zip``) below the sweep folders, 
 evaluation episodes (evaluation protocol 3: ``experiment.n_final_eval_episodes`` of the job's seed;
 protocol 2: its ``n_eval_episodes``, seeded as then) at each level of ``grid``: observation noise,
 action noise and each dynamics shift alone (``irlbench.envs.perturbations``, the envs' dynamics options),
-on top of the job's own env options. The expert and a uniform random policy run the same episodes under
+on top of the job's own env options. The expert (the job's own reference expert: its ``demos.expert``, else the
+env's scripted expert) and a uniform random policy run the same episodes under
 the same perturbation, so each level has its own normalized score ``(agent - random) / (expert - random)``
 (computed once per seed, env options and level, and shared by the jobs that have them in common).
 
@@ -109,15 +110,20 @@ class RobustnessJob:
     env_kwargs: dict  # the job's own env.kwargs
     seeds: tuple[int, ...]  # its final evaluation episodes' reset seeds
     levels: tuple[Level, ...]
+    # the expert of its reference levels, as the trainer chose it: its demos.expert (path, algorithm), else None
+    # for the env's scripted expert
+    given_expert: tuple[str, str | None] | None = None
 
     @classmethod
     def load(cls, job_dir: Path, summary: JobSummary) -> RobustnessJob:
         config = yaml.safe_load((job_dir / "config.yaml").read_text())
         env_kwargs = dict(config["env"].get("kwargs") or {})
-        if not ENVS[summary.env].has_expert:
+        demos = config.get("demos") or {}
+        given = (demos["expert"], demos.get("expert_algo")) if demos.get("expert") else None
+        if given is None and not ENVS[summary.env].has_expert:
             raise InputError(
-                f"{job_dir}: env {summary.env} has no scripted expert, whose score at each level normalizes the grid "
-                "(EnvInfo.make_expert)"
+                f"{job_dir}: env {summary.env} has no scripted expert (EnvInfo.make_expert) and the job had no "
+                "demos.expert: an expert's score at each level normalizes the grid"
             )
         levels = tuple(grid(summary.env, env_kwargs))
         if len(levels) == 1:
@@ -128,7 +134,7 @@ class RobustnessJob:
         for level in levels:  # every level's options, checked before any evaluation runs
             ENVS[summary.env].check_options(level.env_kwargs(env_kwargs))
         seeds = tuple(final_episode_seeds(summary, config["experiment"], job_dir))
-        return cls(job_dir, summary, env_kwargs, seeds, levels)
+        return cls(job_dir, summary, env_kwargs, seeds, levels, given)
 
     @property
     def csv_path(self) -> Path:
@@ -198,11 +204,11 @@ class RobustnessEvaluator:
             evaluator = Evaluator(info.gym_id, kwargs, job.seeds)
             try:
                 scores = {"agent": _scores(evaluator.evaluate(agent), len(job.seeds))}
-                key = (info.gym_id, json.dumps(kwargs, sort_keys=True, default=str), job.seeds)
+                key = (info.gym_id, json.dumps(kwargs, sort_keys=True, default=str), job.seeds, job.given_expert)
                 if key not in self.references:
                     env = evaluator.envs[0]
                     self.references[key] = {
-                        "expert": _scores(evaluator.evaluate(expert_policy(info.make_expert(env))), len(job.seeds)),
+                        "expert": _scores(evaluator.evaluate(_reference_expert(job, env)), len(job.seeds)),
                         "random": _scores(
                             evaluator.evaluate(random_policy(env.action_space, job.seeds[0])), len(job.seeds)
                         ),
@@ -226,6 +232,16 @@ class RobustnessEvaluator:
                 )
             self.progress.update()
         return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def _reference_expert(job: RobustnessJob, env: gym.Env):
+    """The job's reference expert, as its trainer's (``demo_sources.reference_expert``): its demos.expert, else the
+    env's scripted expert."""
+    if job.given_expert is None:
+        return expert_policy(ENVS[job.summary.env].make_expert(env))
+    from irlbench.expert import load_policy  # SB3's loading only where a job names its expert
+
+    return load_policy(*job.given_expert, env)
 
 
 def write_atomically(table: pd.DataFrame, path: Path) -> None:

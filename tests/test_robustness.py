@@ -20,19 +20,30 @@ from irlbench.summary import JobSummary
 PENDULUM = ENVS["pendulum"]
 
 
-def fake_job(job_dir: Path, *, seed: int = 2, n_final: int = 2, env_kwargs: dict | None = None, protocol: int = 3):
-    """A finished Pendulum job folder: an untrained PPO policy, its config and its summary."""
+def fake_job(
+    job_dir: Path,
+    *,
+    seed: int = 2,
+    n_final: int = 2,
+    env_kwargs: dict | None = None,
+    protocol: int = 3,
+    env: str = "pendulum",
+    expert: str | None = None,
+):
+    """A finished Pendulum job folder (``env``: its summary's and config's name): an untrained PPO policy, its
+    config and its summary; ``expert``: its demos.expert."""
     job_dir.mkdir(parents=True)
     PPO("MlpPolicy", gym.make(PENDULUM.gym_id), seed=seed, device="cpu").save(job_dir / "policy.zip")
     config = {
-        "env": {"name": "pendulum", "kwargs": env_kwargs or {}},
+        "env": {"name": env, "kwargs": env_kwargs or {}},
         "experiment": {"name": "smoke", "n_eval_episodes": 1, "n_final_eval_episodes": n_final},
         "seed": seed,
+        "demos": {"expert": expert, "expert_algo": None},
     }
     (job_dir / "config.yaml").write_text(yaml.safe_dump(config))
     JobSummary(
         method="oracle",
-        env="pendulum",
+        env=env,
         gym_id=PENDULUM.gym_id,
         seed=seed,
         experiment="smoke",
@@ -121,6 +132,36 @@ def test_expert_and_random_levels_are_shared_by_jobs_of_the_same_episodes(tmp_pa
     monkeypatch.setattr(Evaluator, "evaluate", lambda self, policy: evaluated.append(1) or original(self, policy))
     robustness.run([tmp_path / "sweep"], progress_bar=False)
     assert len(evaluated) == 12 * (3 + 2 + 2)  # per level: 3 agents; expert and random once per seed (1, 3)
+
+
+@pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
+def test_the_reference_expert_is_the_jobs_own_demos_expert_where_it_had_one(tmp_path):
+    expert_zip = tmp_path / "expert.zip"
+    PPO("MlpPolicy", gym.make(PENDULUM.gym_id), seed=11, device="cpu").save(expert_zip)
+    given = fake_job(tmp_path / "sweep" / "given", seed=1, n_final=1, expert=str(expert_zip))
+    scripted = fake_job(tmp_path / "sweep" / "scripted", seed=1, n_final=1)  # same episodes, not the same expert
+    robustness.run([tmp_path / "sweep"], progress_bar=False)
+    nominal = {}
+    for job in (given, scripted):
+        table = pd.read_csv(job / "robustness.csv")
+        (nominal[job.name],) = table.loc[
+            (table["perturbation"] == "none") & (table["policy"] == "expert"), "return_mean"
+        ]
+    evaluator = Evaluator(PENDULUM.gym_id, {}, evaluation_seeds(1, 1))
+    from irlbench.expert import load_policy
+
+    expected = evaluator.evaluate(load_policy(expert_zip, None, evaluator.envs[0])).metrics()["eval_return_mean"]
+    assert nominal["given"] == pytest.approx(expected)
+    assert nominal["scripted"] > expected + 100  # the scripted expert swings up; the untrained PPO not
+
+
+def test_an_env_without_a_scripted_expert_needs_the_jobs_demos_expert(tmp_path, capsys):
+    job = fake_job(tmp_path / "sweep" / "job", env="halfcheetah")
+    assert robustness.main([str(tmp_path / "sweep")]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"irlbench.robustness: {job}: env halfcheetah has no scripted expert (EnvInfo.make_expert) and the job had "
+        "no demos.expert: an expert's score at each level normalizes the grid"
+    )
 
 
 def test_protocol_2_jobs_run_their_own_episodes_and_protocol_1_jobs_are_refused(tmp_path, capsys):
