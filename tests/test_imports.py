@@ -85,3 +85,17 @@ def test_cycles_finds_a_circle_through_a_function_level_import(tmp_path):
 
 def test_irlbench_has_no_import_circle():
     assert cycles(import_graph()) == []
+
+
+def test_a_run_starts_without_the_reports_plotting_stack():
+    """Every run imports the sweep-report callback and report.load (the archive): the report's seaborn and
+    scipy.stats come only with a report, not with each job's start-up (1.6 s of it)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, irlbench.run, irlbench.report.hydra_callback, irlbench.archive;"
+        "print(sorted(m for m in ('seaborn', 'scipy.stats') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

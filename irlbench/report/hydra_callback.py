@@ -16,8 +16,6 @@ from pathlib import Path
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from irlbench.report.build import build_report
-
 log = logging.getLogger(__name__)
 
 
@@ -26,6 +24,10 @@ class BuildReport(Callback):
 
     def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
         try:
+            # imported here: every run instantiates this callback, and the report's imports (seaborn, scipy,
+            # matplotlib) took 1.6 s of each job's start-up
+            from irlbench.report.build import build_report
+
             sweep_dir = Path(config.hydra.sweep.dir)
             report = build_report([sweep_dir], sweep_dir / "report")
             log.info("sweep report: %s", report)
