@@ -76,7 +76,14 @@ def smoke_jobs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("protocol3")
     jobs = {}
     for seed in (0, 1):
-        job = Job(compose_run("method=oracle", f"seed={seed}", f"demos.cache_dir={tmp / 'demos'}"), tmp / f"s{seed}")
+        run = compose_run(
+            "method=oracle",
+            f"seed={seed}",
+            "experiment.n_final_eval_episodes=50",  # the protocol's counts (smoke's are fewer)
+            "experiment.n_eval_episodes=10",
+            f"demos.cache_dir={tmp / 'demos'}",
+        )
+        job = Job(run, tmp / f"s{seed}")
         job.execute()
         jobs[seed] = job
     return jobs

@@ -8,8 +8,10 @@ experiment:
   name: smoke
   total_timesteps: 8192
   eval_every: 4096  # rows at 0, 4,096 (after the first update) and 8,192 (after the second)
-  n_eval_episodes: 10
-  n_final_eval_episodes: 50  # as every experiment (protocol 3); TIAGo tests that need speed set fewer
+  # Fewer episodes than the protocol's 50 / 10 (protocol 3, docs/protocol.md): evaluation was half of a smoke
+  # job's time. tests/test_protocol.py checks the protocol's own counts on jobs that set them.
+  n_eval_episodes: 5
+  n_final_eval_episodes: 10
 ppo:
   n_steps: 256
   n_epochs: 2
