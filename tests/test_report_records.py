@@ -188,6 +188,18 @@ def test_a_revision_whose_training_code_changed_since_is_named_stale_and_an_unkn
     assert stale_revisions([(gate, "halfcheetah", "tiago_push", "oracle")]) == [gate]
 
 
+def test_a_jobs_env_code_is_its_own_modules_and_the_shared_ones_not_another_envs():
+    from irlbench.report.provenance import SHARED_ENV_CODE, env_code
+
+    envs = "irlbench/envs/"
+    own = {env: set(env_code(env)) - set(SHARED_ENV_CODE) for env in ("pendulum", "tiago_reach", "tiago_push")}
+    assert own["pendulum"] == {envs + "pendulum.py"}
+    assert own["tiago_reach"] == {envs + "tiago_reach.py", envs + "tiago_scene.py", envs + "tiago_features.py"}
+    assert own["tiago_push"] == {envs + "tiago_push.py", envs + "tiago_scene.py", envs + "tiago_push_features.py"}
+    assert set(env_code("gym:Pendulum-v1")) - set(SHARED_ENV_CODE) == {envs + "gym_env.py"}
+    assert env_code("a_plugin_not_installed") == ("irlbench/envs",)  # its code is unknown here: all of it counts
+
+
 def test_a_variants_staleness_is_judged_on_its_registry_methods_config_file():
     """texb[features=task] composes conf/method/texb.yaml: that is the file the warning checks and names."""
     import pandas as pd

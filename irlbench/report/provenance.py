@@ -4,6 +4,7 @@ re-recording."""
 
 from __future__ import annotations
 
+import ast
 import subprocess
 from collections import Counter
 from pathlib import Path
@@ -19,10 +20,10 @@ if TYPE_CHECKING:
     from irlbench.report.load import JobRecord
 
 REPO = Path(__file__).resolve().parents[2]
-# Everything that can change a job's numbers: the loop, evaluation, methods, envs and the scripted expert's
-# recording (any change to them counts), and the config files the job composed (``job_result_paths``): those of its
-# env, experiment and method only. Not irlbench/demo_sources.py: which file a job's demonstrations come from does
-# not change its numbers given the file, which the job keeps (demos.sha256).
+# Everything that can change a job's numbers: the loop, evaluation, methods and the scripted expert's recording
+# (any change to them counts), its env's code (``env_code``) and the config files the job composed
+# (``job_result_paths``): those of its env, experiment and method only. Not irlbench/demo_sources.py: which file a
+# job's demonstrations come from does not change its numbers given the file, which the job keeps (demos.sha256).
 RESULT_CODE = (
     "irlbench/trainer.py",
     "irlbench/evaluation.py",
@@ -30,8 +31,47 @@ RESULT_CODE = (
     "irlbench/rollouts.py",
     "irlbench/demos.py",
     "irlbench/algos",
-    "irlbench/envs",
 )
+ENVS_DIR = "irlbench/envs"
+# every env's: the registry (gym registration, TimeLimit, the TIAGo tasks' description), options and noise
+SHARED_ENV_CODE = (f"{ENVS_DIR}/__init__.py", f"{ENVS_DIR}/base.py", f"{ENVS_DIR}/perturbations.py")
+
+
+def env_code(env: str) -> tuple[str, ...]:
+    """The files of irlbench/envs a job on ``env`` runs, sorted: ``SHARED_ENV_CODE``, the module of its description
+    (``EnvInfo``), of its task and of its task features, and the irlbench/envs modules these import (at any level).
+    A change to another env's module does not make the job stale. An env this process does not know (a plug-in
+    not installed here) counts all of irlbench/envs."""
+    from irlbench.envs import ENVS
+
+    if env not in ENVS:
+        return (ENVS_DIR,)
+    info = ENVS[env]
+    features = getattr(info, "features", None)
+    task = getattr(info, "module", "")
+    named = {type(info).__module__, getattr(features, "__module__", ""), f"irlbench.envs.{task}" if task else ""}
+    pending = [m for m in named if m.startswith("irlbench.envs.")]
+    found = set(SHARED_ENV_CODE)
+    while pending:
+        path = f"{ENVS_DIR}/{pending.pop().removeprefix('irlbench.envs.')}.py"
+        if path in found or not (REPO / path).is_file():
+            continue
+        found.add(path)
+        pending += _envs_imports(REPO / path)
+    return tuple(sorted(found))
+
+
+def _envs_imports(path: Path) -> list[str]:
+    """The ``irlbench.envs.<module>`` names that the file imports anywhere in it."""
+    names = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            names += [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module == "irlbench.envs":
+            names += [f"irlbench.envs.{alias.name}" for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.append(node.module)
+    return [name for name in names if name.startswith("irlbench.envs.")]
 
 
 def job_result_paths(env: str, experiment: str, method: str) -> tuple[str, ...]:
@@ -41,6 +81,7 @@ def job_result_paths(env: str, experiment: str, method: str) -> tuple[str, ...]:
     any other job's code, and a tuned job's method file is its registry's: re-exporting over one goes unnoticed."""
     return (
         *RESULT_CODE,
+        *env_code(env),
         *(f"conf/{group}/{env}.yaml" for group in ("env", "ppo", "demos")),
         f"conf/experiment/{experiment}.yaml",
         f"conf/method/{method}.yaml",
