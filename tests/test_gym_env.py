@@ -49,9 +49,17 @@ class UnlimitedEnv(gym.Env):
         return np.zeros(2, np.float32), 0.0, False, False, {}
 
 
-for _id, _entry in ((DICT_ID, DictObsEnv), (UNLIMITED_ID, UnlimitedEnv)):
+class GoalEnv(UnlimitedEnv):
+    """Reports info["is_success"] after a step, as gymnasium-robotics' goal envs do (not at reset)."""
+
+    def step(self, action):
+        return np.zeros(2, np.float32), 0.0, False, False, {"is_success": float(action[0] > 0)}
+
+
+GOAL_ID = "irlbench_test/Goal-v0"
+for _id, _entry in ((DICT_ID, DictObsEnv), (UNLIMITED_ID, UnlimitedEnv), (GOAL_ID, GoalEnv)):
     if _id not in gym.registry:
-        gym.register(id=_id, entry_point=_entry, max_episode_steps=5 if _entry is DictObsEnv else None)
+        gym.register(id=_id, entry_point=_entry, max_episode_steps=None if _entry is UnlimitedEnv else 5)
 
 
 def gym_run(gym_id: str, *overrides: str, demos_path: str = "/nowhere/demos.npz"):
@@ -132,6 +140,14 @@ def test_a_method_that_needs_an_absent_capability_is_refused(overrides, said):
 def test_the_same_methods_run_where_the_env_has_the_capability():
     for overrides in (["method=twcirl"], ["method=oracle"], ["method=exbal", "method.features=task"]):
         assert compose_run(*overrides).env.name == "pendulum"
+
+
+def test_an_env_whose_infos_carry_is_success_reports_success_and_others_do_not():
+    goal = ENVS[f"gym:{GOAL_ID}"]
+    assert goal.has_success and not ENVS[f"gym:{UNLIMITED_ID}@5"].has_success
+    goal.check_run("twcirl", demos_path="demos.npz")  # TW-CIRL's success labels exist: not refused
+    with pytest.raises(ConfigError, match="method=twcirl needs a success signal"):
+        ENVS[f"gym:{UNLIMITED_ID}@5"].check_run("twcirl", demos_path="demos.npz")
 
 
 def test_register_env_refuses_a_taken_name():

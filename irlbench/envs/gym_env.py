@@ -10,8 +10,11 @@ Contract:
 - observations: a ``Box``, or a ``Dict`` of ``Box``es flattened by ``gymnasium.wrappers.FlattenObservation``
   (the Dict's keys in sorted order, each subspace flattened row-major, concatenated);
 - horizon: the id's own ``max_episode_steps``, else ``env.horizon``; an episode may terminate earlier;
-- capabilities: none beyond the env itself (no scripted expert, success signal, state reward, coverage
-  states, task features or landscape): demonstrations come from ``demos.path``.
+- success: where the env's infos carry ``is_success`` (the goal-env convention of gymnasium-robotics), looked for
+  in the infos of a reset and of one step when the description is built (``reports_success``); an env that adds
+  it only at an episode's end is not seen as reporting success;
+- no other capability beyond the env itself (no scripted expert, state reward, coverage states, task features or
+  landscape): demonstrations come from ``demos.path`` or ``demos.expert``.
 An id written ``module:Id`` imports ``module`` first (as ``gymnasium.make`` does); an id whose namespace is
 not registered imports the module of that name if there is one (``seals/HalfCheetah-v1`` imports seals).
 """
@@ -21,7 +24,7 @@ from __future__ import annotations
 import difflib
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import import_module
 from typing import Any
 
@@ -85,6 +88,15 @@ def check_spaces(env: gym.Env, gym_id: str) -> None:
         )
 
 
+def reports_success(env: gym.Env) -> bool:
+    """Whether ``env``'s infos carry ``is_success``: those of a reset (seed 0) and of one step (a sampled action)."""
+    _, info = env.reset(seed=0)
+    if "is_success" in info:
+        return True
+    env.action_space.seed(0)
+    return "is_success" in env.step(env.action_space.sample())[-1]
+
+
 @dataclass(frozen=True)
 class GymEnvInfo(EnvInfo):
     """A registered Gymnasium env (``source_id``) under the contract of this module."""
@@ -112,7 +124,12 @@ class GymEnvInfo(EnvInfo):
                 "(env steps per episode, >= 1)"
             )
         wrapped = "irlbench/gym." + re.sub(r"[/:]", ".", source_id)
-        return cls(name=name, gym_id=wrapped, horizon=own if own is not None else int(given), source_id=source_id)
+        info = cls(name=name, gym_id=wrapped, horizon=own if own is not None else int(given), source_id=source_id)
+        env = info._made()
+        try:
+            return replace(info, has_success=reports_success(env))
+        finally:
+            env.close()
 
     def make_env(self, **kwargs) -> gym.Env:
         env = self._make_source(**kwargs)
@@ -125,10 +142,10 @@ class GymEnvInfo(EnvInfo):
     def option_rules(self) -> Mapping[str, OptionRule]:
         return {}  # the env's own constructor decides (check_options)
 
-    def check_options(self, kwargs: Mapping[str, Any]) -> None:
-        """Make the env once with ``kwargs``: its constructor refuses what it does not accept; then the spaces."""
+    def _made(self, **kwargs) -> gym.Env:
+        """The source env made with ``kwargs``, or a one-line ConfigError saying why it cannot be."""
         try:
-            env = self._make_source(**kwargs)
+            return self._make_source(**kwargs)
         except TypeError as exc:
             raise ConfigError(
                 f"invalid config: env.kwargs {dict(kwargs)} are not accepted by {self.source_id!r} ({exc})"
@@ -137,6 +154,10 @@ class GymEnvInfo(EnvInfo):
             raise ConfigError(
                 f"invalid config: env.id {self.source_id!r} cannot be made here: {type(exc).__name__}: {exc}"
             ) from None
+
+    def check_options(self, kwargs: Mapping[str, Any]) -> None:
+        """Make the env once with ``kwargs``: its constructor refuses what it does not accept; then the spaces."""
+        env = self._made(**kwargs)
         try:
             check_spaces(env, self.source_id)
         finally:
