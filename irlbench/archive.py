@@ -44,6 +44,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from irlbench.algos.transfer import TRANSFER
+from irlbench.demo_sources import stored_recording_seed
 from irlbench.demos import (
     CHECKSUM_FILE,
     JOB_FILE,
@@ -191,9 +192,8 @@ def record_missing(jobs: list[Path], store: Path) -> None:
     recordings: dict[tuple[str, int, int], Demonstrations] = {}
     revision = git_revision()
     for job in unstored_demonstrations(jobs, store):
-        env, n_trajectories, seed = scripted_source(job)
-        recording_seed = OmegaConf.load(job / "config.yaml").demos.get("recording_seed")
-        source = (env, n_trajectories, seed if recording_seed is None else int(recording_seed))
+        env, n_trajectories, _ = scripted_source(job)
+        source = (env, n_trajectories, stored_recording_seed(OmegaConf.load(job / "config.yaml")))
         if source not in recordings:
             recordings[source] = record_expert(*source)
         own = adopt_recording(job, recordings[source], store, revision)

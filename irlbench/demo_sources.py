@@ -81,6 +81,12 @@ def recording_seed(run: RunConfig) -> int:
     return run.seed if run.demos.recording_seed is None else run.demos.recording_seed
 
 
+def stored_recording_seed(config) -> int:
+    """``recording_seed`` of a finished job, read from its ``config.yaml`` (a mapping: yaml's or OmegaConf's)."""
+    recording = config["demos"].get("recording_seed")
+    return int(config["seed"] if recording is None else recording)
+
+
 def archived_recording(
     archive: str | Path, env_name: str, n_trajectories: int, seed: int, expert: str | None = None
 ) -> Path | None:
@@ -100,8 +106,12 @@ def archived_recording(
         demos = config["demos"]
         if demos.get("path"):
             continue
-        seed_of_job = config["seed"] if demos.get("recording_seed") is None else demos["recording_seed"]
-        source = (config["env"]["name"], demos["n_trajectories"], seed_of_job, _resolved(demos.get("expert")))
+        source = (
+            config["env"]["name"],
+            demos["n_trajectories"],
+            stored_recording_seed(config),
+            _resolved(demos.get("expert")),
+        )
         if source != wanted:
             continue
         checksum = checksum_file.read_text().strip()
