@@ -37,6 +37,11 @@ RESULT_NEUTRAL_KEYS = (
 if not OmegaConf.has_resolver("irlbench_result_neutral_keys"):
     OmegaConf.register_new_resolver("irlbench_result_neutral_keys", lambda: list(RESULT_NEUTRAL_KEYS))
 
+# Fields added to the schemas after jobs were stored, each with the value that does what those jobs did. At that
+# value a field is left out of the config hash, so a job stored before it existed keeps its identity: a sweep
+# resumes across the addition instead of refusing its own finished jobs. Append here whenever a field is added.
+LATER_FIELDS = {"demos.recording_seed": None}
+
 # The only fields with a default in a schema: a method's ``name`` (its registry key, needed before any
 # YAML is read) and the demonstrations' machine-local settings, which no experiment sets.
 SCHEMA_DEFAULTS = {

@@ -55,7 +55,7 @@ from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecEnvWrapper, VecNormalize
 
 from irlbench.algos.base import Method, MethodContext, TrainingStats
-from irlbench.config import RESULT_NEUTRAL_KEYS, RunConfig
+from irlbench.config import LATER_FIELDS, RESULT_NEUTRAL_KEYS, RunConfig
 from irlbench.demo_sources import demonstrations_for, reference_expert
 from irlbench.demos import Demonstrations
 from irlbench.envs import ENVS
@@ -92,18 +92,29 @@ JOB_FILES = (*ARTIFACTS, *OPTIONAL_ARTIFACTS, GIT_DIFF)  # git.diff: only where 
 RECORD_FILES = ("config.yaml", GIT_DIFF)
 
 
-def _without(data: dict, dotted_key: str) -> None:
+def _parent(data: dict, dotted_key: str) -> tuple[dict, str]:
+    """The mapping that holds ``dotted_key``'s last part (empty where a parent is missing), and that part."""
     *parents, last = dotted_key.split(".")
     for key in parents:
         data = data.get(key, {})
-    data.pop(last, None)
+    return data, last
+
+
+def _without(data: dict, dotted_key: str) -> None:
+    parent, last = _parent(data, dotted_key)
+    parent.pop(last, None)
 
 
 def config_hash(run: RunConfig) -> str:
-    """Identity of a job's result: the config without the settings that cannot change it."""
+    """Identity of a job's result: the config without the settings that cannot change it, nor the later-added
+    fields at the value that does what jobs stored before them did (``LATER_FIELDS``)."""
     data = asdict(run)
     for key in RESULT_NEUTRAL_KEYS:
         _without(data, key)
+    for key, earlier_behaviour in LATER_FIELDS.items():
+        parent, last = _parent(data, key)
+        if last in parent and parent[last] == earlier_behaviour:
+            del parent[last]
     return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 

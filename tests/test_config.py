@@ -3,11 +3,14 @@
 from pathlib import Path
 
 import pytest
+from omegaconf import OmegaConf
 
+from irlbench.config import to_run_config
 from irlbench.envs import ENVS
 from irlbench.errors import ConfigError
 from irlbench.registry import METHODS
 from irlbench.run import config_dir
+from tests.conftest import REPO
 from tests.helpers import compose_run, method_overrides
 
 CONF = Path(config_dir())
@@ -98,6 +101,33 @@ def test_settings_that_cannot_change_a_result_are_listed_once():
     for override in ("torch_threads=2", "demos.cache_dir=/elsewhere", "progress_bar=true", "logger=wandb"):
         assert config_hash(compose_run(override)) == base, override
     assert config_hash(compose_run("ppo.learning_rate=0.002")) != base
+
+
+def test_a_later_field_counts_in_the_hash_only_away_from_what_earlier_jobs_did():
+    from irlbench.config import LATER_FIELDS
+    from irlbench.trainer import config_hash
+
+    default = OmegaConf.structured(compose_run())
+    for key, earlier_behaviour in LATER_FIELDS.items():
+        assert OmegaConf.select(default, key, default="absent") == earlier_behaviour, key
+    assert config_hash(compose_run("demos.recording_seed=0")) != config_hash(compose_run())
+
+
+def test_the_committed_push_jobs_resume_under_this_schema():
+    """The push sweep runs session by session (docs/tiago_push.md): each committed job's config, composed again
+    from its folder name (the sweep's overrides), has the job's stored hash, so the resumed sweep skips the job
+    instead of refusing it. A schema field added outside ``LATER_FIELDS``, or a changed push default, fails here."""
+    from hydra import compose, initialize_config_dir
+
+    from irlbench.summary import JobSummary
+    from irlbench.trainer import config_hash
+
+    jobs = sorted((REPO / "reports" / "data").glob("tiago_push-*/*/summary.json"))
+    assert len(jobs) >= 19  # the gate's 5 oracle jobs and the comparison's first 14
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        for summary_file in jobs:
+            run = to_run_config(compose("config", overrides=summary_file.parent.name.split(",")))
+            assert config_hash(run) == JobSummary.load(summary_file.parent).config_hash, summary_file.parent.name
 
 
 def test_config_imports_no_method():
