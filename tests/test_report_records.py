@@ -188,6 +188,56 @@ def test_a_revision_whose_training_code_changed_since_is_named_stale_and_an_unkn
     assert stale_revisions([(gate, "halfcheetah", "tiago_push", "oracle")]) == [gate]
 
 
+def test_a_job_current_but_for_a_declared_neutral_commit_is_current_and_the_report_names_the_commit():
+    """Push jobs of 4d2649a (the sweep's revision) differ from this checkout's code by ac02363 (config_hash)
+    alone, crossing a change of irlbench/demos.py that a8ff4e8 made and df29fb4 undid; a revision before the
+    push gate's PPO file stays stale. Without the declaration those jobs would be stale."""
+    import subprocess
+
+    import pandas as pd
+
+    from irlbench.report.provenance import REPO, neutral_commits, stale_revisions
+    from irlbench.report.summary import _data_warnings
+
+    if subprocess.run(["git", "cat-file", "-e", "4d2649a"], cwd=REPO, capture_output=True, check=False).returncode:
+        pytest.skip("not a git checkout with this history")
+    config_hash_change = "ac02363fab84d7183d777ebd1ab9a7ab992a77ba"
+    jobs = [("4d2649a", "tiago_push", "tiago_push", method) for method in ("texb", "oracle")]
+    assert stale_revisions([*jobs, ("d19ea76", "tiago_push", "tiago_push", "oracle")]) == ["d19ea76"]
+    assert neutral_commits(jobs) == [config_hash_change]
+    table = pd.DataFrame(
+        [
+            {"method": m, "algorithm": m, "env": e, "experiment": x, "status": "ok", "protocol_version": 3}
+            | {"git_revision": r, "seed": 0}
+            for r, e, x, m in jobs
+        ]
+    )
+    (note,) = [line for line in _data_warnings(table) if "result-neutral" in line]
+    assert "ac02363 (trainer.config_hash" in note
+    assert not [line for line in _data_warnings(table) if "have changed since" in line]
+    assert "ac02363" not in " ".join(_data_warnings(table.assign(git_revision="ac02363")))
+
+
+def test_each_declared_result_neutral_commit_is_one_of_this_history_that_changed_result_code_in_order():
+    import subprocess
+
+    from irlbench.report.provenance import REPO, RESULT_CODE, RESULT_NEUTRAL_COMMITS
+
+    def git(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=False)
+
+    if git("rev-parse", "HEAD").returncode:
+        pytest.skip("not a git checkout")
+    history = git("rev-list", "--reverse", "HEAD").stdout.split()
+    declared = list(RESULT_NEUTRAL_COMMITS)
+    assert all(commit in history for commit in declared), declared  # full hashes of HEAD's line
+    assert sorted(declared, key=history.index) == declared
+    for commit in declared:
+        changed = git("diff", "--name-only", f"{commit}^", commit, "--", *RESULT_CODE, "irlbench/envs", "conf").stdout
+        assert changed.strip(), f"{commit} changed no result code: nothing to declare"
+        assert RESULT_NEUTRAL_COMMITS[commit].strip(), commit
+
+
 def test_a_jobs_env_code_is_its_own_modules_and_the_shared_ones_not_another_envs():
     from irlbench.report.provenance import SHARED_ENV_CODE, env_code
 

@@ -32,6 +32,14 @@ RESULT_CODE = (
     "irlbench/demos.py",
     "irlbench/algos",
 )
+# Commits that changed result code without changing any job's numbers, each with why. A job whose code differs
+# from this checkout's only by these commits counts as current, and the report names them (``neutral_commits``).
+# A reviewer checks each reason; tests/test_report_records.py checks each is a commit of this history that
+# touched result code. Full hashes, added in a later commit than the change they declare.
+RESULT_NEUTRAL_COMMITS = {
+    "ac02363fab84d7183d777ebd1ab9a7ab992a77ba": "trainer.config_hash leaves config.LATER_FIELDS out at their "
+    "earlier value: a job's identity for resuming, not its training",
+}
 ENVS_DIR = "irlbench/envs"
 # every env's: the registry (gym registration, TimeLimit, the TIAGo tasks' description), options and noise
 SHARED_ENV_CODE = (f"{ENVS_DIR}/__init__.py", f"{ENVS_DIR}/base.py", f"{ENVS_DIR}/perturbations.py")
@@ -89,25 +97,71 @@ def job_result_paths(env: str, experiment: str, method: str) -> tuple[str, ...]:
     )
 
 
+def _git(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=False)
+
+
+def _same(commit: str, other: str | None, paths: tuple[str, ...]) -> int:
+    """``git diff --quiet``'s status: 0 where ``paths`` are the same at both (``other`` None: this checkout's
+    files), 1 where they differ, more where a commit is not of this repository."""
+    return _git("diff", "--quiet", commit, *([other] if other else []), "--", *paths).returncode
+
+
+def _is_ancestor(commit: str, descendant: str) -> bool:
+    return _git("merge-base", "--is-ancestor", commit, descendant).returncode == 0
+
+
+def _neutral_crossed(revision: str, paths: tuple[str, ...]) -> list[str] | None:
+    """None where ``paths`` differ between ``revision`` and this checkout by more than ``RESULT_NEUTRAL_COMMITS``;
+    else the neutral commits that changed them in between (empty: the same files, or a revision that cannot be
+    compared, ``unknown`` or not of this repository, where nothing is claimed). The files are followed along
+    HEAD's line from ``revision`` across each neutral commit reached with no other change (a change undone later
+    included)."""
+    commit = revision.removesuffix("+dirty")
+    if _same(commit, None, paths) != 1:
+        return []
+    if not _is_ancestor(commit, "HEAD"):
+        return None
+    reached = {commit: []}  # a point of HEAD's line whose files reach this far -> the neutral commits it crossed
+    for neutral in RESULT_NEUTRAL_COMMITS:  # in history order (a test checks it)
+        if not (_is_ancestor(commit, neutral) and _is_ancestor(neutral, "HEAD")):
+            continue
+        before = next((p for p in reached if _same(p, f"{neutral}^", paths) == 0), None)
+        if before is not None:
+            changed = _same(f"{neutral}^", neutral, paths) == 1
+            reached[neutral] = reached[before] + ([neutral] if changed else [])
+            if _same(neutral, None, paths) == 0:
+                return reached[neutral]
+    return None
+
+
+def _code_changes(jobs: list[tuple[str, str, str, str]]) -> dict[str, list[str] | None]:
+    """Per revision of ``jobs``' (revision, env, experiment, method): ``_neutral_crossed`` over its jobs (None
+    where any job's ``job_result_paths`` changed otherwise); empty without a git executable."""
+    changes: dict[str, list[str] | None] = {}
+    try:
+        for revision, env, experiment, method in sorted(set(jobs)):
+            if revision in changes and changes[revision] is None:
+                continue
+            crossed = _neutral_crossed(revision, job_result_paths(env, experiment, method))
+            earlier = changes.get(revision, [])
+            changes[revision] = None if crossed is None else earlier + [c for c in crossed if c not in earlier]
+    except OSError:
+        return {}
+    return changes
+
+
 def stale_revisions(jobs: list[tuple[str, str, str, str]]) -> list[str]:
     """Of ``jobs``' (revision, env, experiment, method), the revisions (as given) at which a job's
-    ``job_result_paths`` differed from this checkout's files. A revision this checkout cannot compare (``unknown``,
-    not in its history, no git here) is left out: nothing is claimed."""
-    stale = []
-    for revision, env, experiment, method in sorted(set(jobs)):
-        commit = revision.removesuffix("+dirty")
-        try:
-            diff = subprocess.run(
-                ["git", "diff", "--quiet", commit, "--", *job_result_paths(env, experiment, method)],
-                cwd=REPO,
-                capture_output=True,
-                check=False,
-            )
-        except OSError:  # no git executable
-            return []
-        if diff.returncode == 1 and revision not in stale:  # 0: the same code; > 1: not a revision of this repository
-            stale.append(revision)
-    return stale
+    ``job_result_paths`` differed from this checkout's files by more than ``RESULT_NEUTRAL_COMMITS``. A revision
+    this checkout cannot compare (``unknown``, not in its history, no git here) is left out: nothing is claimed."""
+    return [revision for revision, crossed in _code_changes(jobs).items() if crossed is None]
+
+
+def neutral_commits(jobs: list[tuple[str, str, str, str]]) -> list[str]:
+    """The ``RESULT_NEUTRAL_COMMITS`` that changed the code of current ``jobs`` since their revisions."""
+    crossed = {c for found in _code_changes(jobs).values() if found for c in found}
+    return [commit for commit in RESULT_NEUTRAL_COMMITS if commit in crossed]
 
 
 def rerecorded_demonstrations(records: list[JobRecord]) -> list[str]:

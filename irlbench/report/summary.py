@@ -102,7 +102,8 @@ def _data_warnings(jobs: pd.DataFrame) -> list[str]:
         )
     # the registry's name (``algorithm``), not the label: a variant's method file is its registry's
     keys = jobs[["git_revision", "env", "experiment", "algorithm"]].astype(str)
-    stale = provenance.stale_revisions(list(keys.itertuples(index=False, name=None)))
+    job_keys = list(keys.itertuples(index=False, name=None))
+    stale = provenance.stale_revisions(job_keys)
     if stale:
         shown = ", ".join(dict.fromkeys(rev[:7] for rev in stale))  # a revision once, dirty or not
         first = keys[keys["git_revision"] == stale[0]].iloc[0]
@@ -111,6 +112,13 @@ def _data_warnings(jobs: pd.DataFrame) -> list[str]:
             f"Warning: jobs of revisions {shown} ran on training and evaluation code or configs that have changed "
             f"since (e.g. `git diff {stale[0][:7]} -- {shlex.join(paths)}`): whether this irlbench gives "
             "their numbers is not checked; rerun the sweep to compare with it."
+        )
+    neutral = provenance.neutral_commits(job_keys)
+    if neutral:
+        declared = "; ".join(f"{c[:7]} ({provenance.RESULT_NEUTRAL_COMMITS[c]})" for c in neutral)
+        lines.append(
+            "Jobs whose training code differs from this checkout's only by commits declared result-neutral "
+            f"(`irlbench.report.provenance.RESULT_NEUTRAL_COMMITS`) count as current: {declared}."
         )
     if jobs["protocol_version"].nunique() > 1:
         lines.append(
