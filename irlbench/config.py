@@ -40,7 +40,7 @@ if not OmegaConf.has_resolver("irlbench_result_neutral_keys"):
 # Fields added to the schemas after jobs were stored, each with the value that does what those jobs did. At that
 # value a field is left out of the config hash, so a job stored before it existed keeps its identity: a sweep
 # resumes across the addition instead of refusing its own finished jobs. Append here whenever a field is added.
-LATER_FIELDS = {"demos.recording_seed": None}
+LATER_FIELDS = {"demos.recording_seed": None, "method.gen_replay_buffer_capacity": None}
 
 # The only fields with a default in a schema: a method's ``name`` (its registry key, needed before any
 # YAML is read) and the demonstrations' machine-local settings, which no experiment sets.

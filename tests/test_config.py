@@ -107,10 +107,13 @@ def test_a_later_field_counts_in_the_hash_only_away_from_what_earlier_jobs_did()
     from irlbench.config import LATER_FIELDS
     from irlbench.trainer import config_hash
 
-    default = OmegaConf.structured(compose_run())
+    defaults = [OmegaConf.structured(compose_run(f"method={name}")) for name in METHODS if name != "transfer"]
     for key, earlier_behaviour in LATER_FIELDS.items():
-        assert OmegaConf.select(default, key, default="absent") == earlier_behaviour, key
+        found = [OmegaConf.select(default, key, default="absent") for default in defaults]
+        assert {value for value in found if value != "absent"} == {earlier_behaviour}, key
     assert config_hash(compose_run("demos.recording_seed=0")) != config_hash(compose_run())
+    gail = compose_run("method=gail")
+    assert config_hash(compose_run("method=gail", "method.gen_replay_buffer_capacity=512")) != config_hash(gail)
 
 
 def test_the_committed_push_jobs_resume_under_this_schema():

@@ -56,6 +56,35 @@ def test_discriminator_trains_at_each_rollout_end_and_the_reward_is_what_ppo_get
     np.testing.assert_allclose(exported, reward_given_to_ppo, rtol=1e-6)
 
 
+@pytest.mark.parametrize("capacity", [None, 100])
+def test_the_discriminator_samples_the_rollouts_last_gen_replay_buffer_capacity_transitions(tmp_path, capacity):
+    """imitation's gen_replay_buffer_capacity (the published HalfCheetah config's 512): D draws its generator
+    batches from the rollout's last ``capacity`` transitions in imitation's flattening order; null: all of them."""
+    job = smoke_job(tmp_path, f"method.gen_replay_buffer_capacity={'null' if capacity is None else capacity}")
+    method, ppo = job.method, job.ppo
+    rollout = ppo.n_steps * ppo.n_envs
+    stored, drawn = [], []
+    store, train_disc = method.replay.store, method.gail.train_disc
+    method.replay.store = lambda transitions: stored.append(transitions) or store(transitions)
+    method.gail.train_disc = lambda gen_samples: drawn.append(gen_samples["obs"]) or train_disc(gen_samples=gen_samples)
+    ppo.learn(rollout, callback=RolloutEndHook(job))
+    (transitions,) = stored
+    kept = transitions.obs[-(capacity or rollout) :]
+    assert len(transitions) == rollout and method.replay.size() == len(kept)
+    assert len(drawn) == job.run.method.n_disc_updates_per_round
+    kept_rows = {row.tobytes() for row in kept}
+    assert all(row.tobytes() in kept_rows for batch in drawn for row in np.asarray(batch, dtype=kept.dtype))
+    if capacity:
+        assert not {row.tobytes() for row in transitions.obs[:-capacity]} <= kept_rows
+
+
+def test_a_gen_replay_buffer_capacity_below_one_is_a_config_error():
+    from irlbench.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"method.gen_replay_buffer_capacity must be >= 1 or null \(got 0\)"):
+        compose_run("method=gail", "method.gen_replay_buffer_capacity=0")
+
+
 def test_reward_module_never_updates_running_norm(tmp_path):
     method = smoke_job(tmp_path).method
     states = np.random.default_rng(0).normal(size=(64, 3))

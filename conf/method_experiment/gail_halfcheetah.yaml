@@ -7,6 +7,7 @@
 # (conf/claims/halfcheetah.yaml); the default stays the benchmark's state-only D(s), labelled gail.
 demo_batch_size: 8192         # algorithm_kwargs.demo_batch_size: needs at least 8,192 expert transitions (9 episodes)
 n_disc_updates_per_round: 8   # algorithm_kwargs.n_disc_updates_per_round, after each 4,096-step rollout
+gen_replay_buffer_capacity: 512  # algorithm_kwargs.gen_replay_buffer_capacity: the rollout's last 512 of 4,096
 disc_learning_rate: 1.0e-3    # not in the file: imitation's default, torch's Adam default
 hidden_size: 32               # reward.net_kwargs: BasicRewardNet's default hid_sizes (32, 32)
 n_hidden: 2

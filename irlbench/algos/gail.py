@@ -7,8 +7,9 @@ through imitation's ``RewardVecEnvWrapper`` over its ``BufferingWrapper``. With 
 state alone, so the method says so (``reward_takes_actions``) and its ``reward_module()`` takes the
 state and the action, concatenated. At each rollout end
 (before PPO's update, like every method) the rollout's transitions are popped from the buffering
-env into a replay buffer of one rollout, and ``n_disc_updates_per_round`` steps of imitation's
-``train_disc`` run on ``demo_batch_size`` expert transitions against as many from that buffer.
+env into a replay buffer (of one rollout, or of the rollout's last ``gen_replay_buffer_capacity``
+transitions, as imitation's ``ReplayBuffer`` keeps them), and ``n_disc_updates_per_round`` steps of imitation's
+``train_disc`` run on ``demo_batch_size`` expert transitions against as many drawn from that buffer.
 imitation's own loop (``GAIL.train``/``train_gen``) is never used: the trainer owns the loop.
 
 Randomness: imitation 1.0.1's adversarial trainer takes no ``rng``; it draws expert batches from
@@ -63,6 +64,7 @@ class GailConfig(RewardNetConfig):
     n_disc_updates_per_round: int = MISSING  # discriminator steps after each PPO rollout
     disc_learning_rate: float = MISSING  # Adam
     use_action: bool = MISSING  # False: D(s); True: D(s, a)
+    gen_replay_buffer_capacity: int | None = MISSING  # generator transitions D samples from; None: the rollout
 
     def __post_init__(self):
         super().__post_init__()
@@ -72,6 +74,8 @@ class GailConfig(RewardNetConfig):
             self.n_disc_updates_per_round >= 1, "method.n_disc_updates_per_round", ">= 1", self.n_disc_updates_per_round
         )
         require(self.disc_learning_rate > 0, "method.disc_learning_rate", "> 0", self.disc_learning_rate)
+        capacity = self.gen_replay_buffer_capacity
+        require(capacity is None or capacity >= 1, "method.gen_replay_buffer_capacity", ">= 1 or null", capacity)
 
     def check_against(self, run: RunConfig) -> None:
         if run.demos.path:  # the count is known only once the file is loaded (checked in Gail)
@@ -205,7 +209,8 @@ class Gail(Method):
             # default prints a table on every discriminator step.
             custom_logger=imitation_logger.configure(str(self.context.out_dir / "imitation_log"), format_strs=[]),
         )
-        self.replay = ReplayBuffer(self.context.rollout_size, venv)  # D sees only the latest rollout
+        # D sees only the latest rollout, or its last gen_replay_buffer_capacity transitions
+        self.replay = ReplayBuffer(cfg.gen_replay_buffer_capacity or self.context.rollout_size, venv)
         return self.gail.venv_train
 
     def on_rollout_end(self, rollout: Rollout) -> TrainingStats:

@@ -10,5 +10,6 @@ demo_batch_size: 32  # tuned
 n_disc_updates_per_round: 8  # tuned
 disc_learning_rate: 0.0011574640337550604  # tuned
 use_action: false
+gen_replay_buffer_capacity: null  # added after the study, at what its trials ran (the whole rollout)
 hidden_size: 128  # tuned
 n_hidden: 2

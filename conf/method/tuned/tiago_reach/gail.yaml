@@ -12,3 +12,4 @@ demo_batch_size: null  # tuned
 n_disc_updates_per_round: 16  # tuned
 disc_learning_rate: 3.6777016313487206e-05  # tuned
 use_action: false
+gen_replay_buffer_capacity: null  # added after the study, at what its trials ran (the whole rollout)
