@@ -189,9 +189,9 @@ def test_a_revision_whose_training_code_changed_since_is_named_stale_and_an_unkn
 
 
 def test_a_job_current_but_for_a_declared_neutral_commit_is_current_and_the_report_names_the_commit():
-    """Push jobs of 4d2649a (the sweep's revision) differ from this checkout's code by ac02363 (config_hash)
-    alone, crossing a change of irlbench/demos.py that a8ff4e8 made and df29fb4 undid; a revision before the
-    push gate's PPO file stays stale. Without the declaration those jobs would be stale."""
+    """Push jobs of 4d2649a (the sweep's revision) differ from this checkout's code by declared commits alone
+    (ac02363, the config hash, and later ones), crossing a change of irlbench/demos.py that a8ff4e8 made and
+    df29fb4 undid; a revision before the push gate's PPO file stays stale. Undeclared, those jobs are stale."""
     import subprocess
 
     import pandas as pd
@@ -204,7 +204,7 @@ def test_a_job_current_but_for_a_declared_neutral_commit_is_current_and_the_repo
     config_hash_change = "ac02363fab84d7183d777ebd1ab9a7ab992a77ba"
     jobs = [("4d2649a", "tiago_push", "tiago_push", method) for method in ("texb", "oracle")]
     assert stale_revisions([*jobs, ("d19ea76", "tiago_push", "tiago_push", "oracle")]) == ["d19ea76"]
-    assert neutral_commits(jobs) == [config_hash_change]
+    assert neutral_commits(jobs)[0] == config_hash_change
     table = pd.DataFrame(
         [
             {"method": m, "algorithm": m, "env": e, "experiment": x, "status": "ok", "protocol_version": 3}

@@ -39,6 +39,8 @@ RESULT_CODE = (
 RESULT_NEUTRAL_COMMITS = {
     "ac02363fab84d7183d777ebd1ab9a7ab992a77ba": "trainer.config_hash leaves config.LATER_FIELDS out at their "
     "earlier value: a job's identity for resuming, not its training",
+    "823a9cc3541d88ebc21eece79b608909dd34e24c": "GAIL's gen_replay_buffer_capacity option: at its default null (every "
+    "job before it) the replay buffer holds the whole rollout, as it did",
 }
 ENVS_DIR = "irlbench/envs"
 # every env's: the registry (gym registration, TimeLimit, the TIAGo tasks' description), options and noise
