@@ -427,9 +427,9 @@ class TiagoPushEnv(TiagoArmEnv):
         self.apply_action(action)
         self.simulate()
         obs = self.observe()
-        _, d_push, d_goal = distances(obs)
-        reward = -(TIP_WEIGHT * d_push + GOAL_WEIGHT * d_goal)
-        return obs, reward, False, False, self._info(obs)
+        info = self._info(obs)  # its distances are the reward's: computed once a step
+        reward = -(TIP_WEIGHT * info["d_push"] + GOAL_WEIGHT * info["d_goal"])
+        return obs, reward, False, False, info
 
     def apply_action(self, action) -> None:
         """Move the tool's reference by ``action`` (see the module docstring), then one IK step towards it at the
