@@ -41,6 +41,9 @@ RESULT_NEUTRAL_COMMITS = {
     "earlier value: a job's identity for resuming, not its training",
     "823a9cc3541d88ebc21eece79b608909dd34e24c": "GAIL's gen_replay_buffer_capacity option: at its default null (every "
     "job before it) the replay buffer holds the whole rollout, as it did",
+    "b19a475a359e1a23edb67ffdc3b1a390e8d116c2": "the push env's step takes its reward's distances from its "
+    "info: the same numbers (6 episodes' observations, rewards and infos identical bit for bit, "
+    "docs/performance.md)",
 }
 ENVS_DIR = "irlbench/envs"
 # every env's: the registry (gym registration, TimeLimit, the TIAGo tasks' description), options and noise
