@@ -250,11 +250,35 @@ def write_atomically(table: pd.DataFrame, path: Path) -> None:
     tmp.replace(path)
 
 
-def run(sweep_dirs: list[Path], *, progress_bar: bool = True) -> tuple[int, int]:
-    """Writes each finished job's ``robustness.csv``; returns (jobs evaluated, jobs already done)."""
+def _sharing_references(jobs: list[RobustnessJob]) -> list[list[RobustnessJob]]:
+    """``jobs`` grouped by what their expert's and random policy's levels depend on (env, env options, episodes,
+    expert), the largest group first: a group's references are computed once, in one process."""
+    groups: dict[tuple, list[RobustnessJob]] = {}
+    for job in jobs:
+        key = (job.summary.env, json.dumps(job.env_kwargs, sort_keys=True, default=str), job.seeds, job.given_expert)
+        groups.setdefault(key, []).append(job)
+    return sorted(groups.values(), key=len, reverse=True)
+
+
+def _evaluate_group(jobs: list[RobustnessJob]) -> int:
+    """In a worker process: each job's ``robustness.csv``, written as it is done; returns the levels evaluated."""
+    torch.set_num_threads(1)
+    with tqdm(disable=True) as progress:
+        evaluator = RobustnessEvaluator(progress)
+        for job in jobs:
+            write_atomically(evaluator.evaluate(job), job.csv_path)
+    return sum(len(job.levels) for job in jobs)
+
+
+def run(sweep_dirs: list[Path], *, progress_bar: bool = True, n_jobs: int = 1) -> tuple[int, int]:
+    """Writes each finished job's ``robustness.csv``; returns (jobs evaluated, jobs already done). With ``n_jobs``
+    > 1, groups of jobs that share their reference levels run in that many processes (the same numbers: each
+    evaluation is seeded by its episodes alone)."""
     for folder in sweep_dirs:
         if not folder.is_dir():
             raise InputError(f"not a folder: {folder}")
+    if n_jobs < 1:
+        raise InputError(f"--jobs must be >= 1 (got {n_jobs})")
     jobs, without_policy = finished_jobs(sweep_dirs)
     if not jobs:
         lacking = f" ({without_policy} finished jobs have no policy.zip)" if without_policy else ""
@@ -263,10 +287,18 @@ def run(sweep_dirs: list[Path], *, progress_bar: bool = True) -> tuple[int, int]
     with tqdm(
         total=sum(len(job.levels) for job in todo), desc="robustness", unit="level", disable=not progress_bar
     ) as progress:
-        evaluator = RobustnessEvaluator(progress)
-        for job in todo:
-            progress.set_postfix_str(f"{job.summary.method} {job.summary.env} seed {job.summary.seed}")
-            write_atomically(evaluator.evaluate(job), job.csv_path)
+        if n_jobs > 1:
+            from joblib import Parallel, delayed
+
+            groups = _sharing_references(todo)
+            workers = Parallel(n_jobs=min(n_jobs, len(groups)) or 1, return_as="generator_unordered")
+            for levels in workers(delayed(_evaluate_group)(group) for group in groups):
+                progress.update(levels)
+        else:
+            evaluator = RobustnessEvaluator(progress)
+            for job in todo:
+                progress.set_postfix_str(f"{job.summary.method} {job.summary.env} seed {job.summary.seed}")
+                write_atomically(evaluator.evaluate(job), job.csv_path)
     return len(todo), len(jobs) - len(todo)
 
 
@@ -278,6 +310,13 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     parser.add_argument("sweep_dirs", nargs="+", type=Path, help="sweep folders (searched for **/summary.json)")
     parser.add_argument("--no-progress-bar", action="store_true", help="no progress bar (e.g. in batch logs)")
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="processes (default 1); jobs sharing their expert's and random levels (env, options, episodes) run "
+        "in one, which computes those levels once",
+    )
     return parser.parse_args(argv)
 
 
@@ -285,7 +324,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     torch.set_num_threads(1)  # small policies: one thread is fastest, and jobs may share the machine
     try:
-        evaluated, done = run(args.sweep_dirs, progress_bar=not args.no_progress_bar)
+        evaluated, done = run(args.sweep_dirs, progress_bar=not args.no_progress_bar, n_jobs=args.jobs)
     except InputError as exc:
         print(f"irlbench.robustness: {exc}", file=sys.stderr)
         return 2

@@ -4,9 +4,9 @@
 # mean final success rate is at least 0.8, and only then the four methods x 5 seeds and TEXB on task features /
 # EXBAL on raw states x 5 (the 2 x 2). Each sweep is archived into reports/data as it finishes; re-running resumes
 # (finished jobs are skipped). Compute: 1,405-1,478 s per job beside one other (the gate's oracle jobs), 35 jobs,
-# about 14 CPU-hours, 7 hours on 2 cores; robustness one job at a time, the oracle's 5 in 51 min of wall time beside
+# about 14 CPU-hours, 7 hours on 2 cores; robustness: the oracle's 5, one at a time, took 51 min of wall time beside
 # 2-3 other processes (2026-12-22; a seed's other jobs share its expert and random levels), so about 2-5 hours for
-# the 35 (transfers: multirun_scripts/transfer_tiago_push.sh).
+# the 35, now in N_JOBS processes, one seed's jobs in one (transfers: multirun_scripts/transfer_tiago_push.sh).
 # Offline, set MENAGERIE_ROOT to a local mujoco-menagerie tree.
 set -euo pipefail
 script_args=("$@")  # appended to every sweep
@@ -18,7 +18,7 @@ run() {  # sweep name, then its overrides: the sweep, the robustness of its poli
   # before the archive drops the policies no picture replays (the data budget, docs/reports.md); a job whose
   # robustness.csv is complete, or that holds no policy (resumed from its archive), is skipped
   if compgen -G "multirun/$name/*/policy.zip" >/dev/null; then
-    python -m irlbench.robustness "multirun/$name" --no-progress-bar
+    python -m irlbench.robustness "multirun/$name" --no-progress-bar --jobs "${N_JOBS:-2}"
   fi
   KEEP_POLICIES=pictured bash multirun_scripts/archive_sweep.sh "multirun/$name" "reports/data/$name"
 }

@@ -134,6 +134,30 @@ def test_expert_and_random_levels_are_shared_by_jobs_of_the_same_episodes(tmp_pa
     assert len(evaluated) == 12 * (3 + 2 + 2)  # per level: 3 agents; expert and random once per seed (1, 3)
 
 
+@pytest.mark.slow  # worker processes
+def test_jobs_in_parallel_share_their_references_per_group_and_give_the_serial_numbers(tmp_path):
+    import shutil
+
+    for name, seed in (("a", 1), ("b", 1), ("c", 3)):
+        fake_job(tmp_path / "serial" / name, seed=seed, n_final=1)
+    shutil.copytree(tmp_path / "serial", tmp_path / "parallel")
+    jobs, _ = robustness.finished_jobs([tmp_path / "parallel"])
+    groups = robustness._sharing_references(jobs)
+    assert [[job.job_dir.name for job in group] for group in groups] == [["a", "b"], ["c"]]
+    assert robustness.run([tmp_path / "serial"], progress_bar=False) == (3, 0)
+    assert robustness.main([str(tmp_path / "parallel"), "--no-progress-bar", "--jobs", "2"]) == 0
+    for name in "abc":
+        serial, parallel = (pd.read_csv(tmp_path / side / name / "robustness.csv") for side in ("serial", "parallel"))
+        pd.testing.assert_frame_equal(parallel, serial, check_exact=True)
+
+
+def test_fewer_than_one_process_is_a_one_line_error(tmp_path, capsys):
+    fake_job(tmp_path / "sweep" / "job")
+    assert robustness.main([str(tmp_path / "sweep"), "--jobs", "0"]) == 2
+    assert capsys.readouterr().err.strip() == "irlbench.robustness: --jobs must be >= 1 (got 0)"
+    assert not (tmp_path / "sweep" / "job" / "robustness.csv").exists()
+
+
 @pytest.mark.slow  # over ~5 s (pyproject.toml: the fast subset stays under a minute)
 def test_the_reference_expert_is_the_jobs_own_demos_expert_where_it_had_one(tmp_path):
     expert_zip = tmp_path / "expert.zip"
