@@ -49,14 +49,26 @@ def git_revision() -> str:
     return revision + ("+dirty" if dirty else "")
 
 
+ARCHIVES = "reports"  # where sweep scripts archive their jobs (reports/data/<sweep>/<job>/)
+
+
 def changed_files() -> list[str]:
-    """Tracked files of the irlbench checkout that differ from HEAD (untracked files are not code a job runs)."""
-    return _git("diff", "HEAD", "--name-only").splitlines()
+    """Tracked files of the irlbench checkout that differ from HEAD, except archived jobs' files: untracked files
+    are no code a job runs, and a job folder below ``ARCHIVES`` (one whose ``summary.json`` is tracked) holds
+    results, which a sweep script's own archive rewrites between its sweeps (tiago_push.sh archives each sweep
+    before the next one starts). What jobs read from there stays counted: the demonstrations store (new files,
+    named by their checksum, which each job records) and experts' folders hold no ``summary.json``."""
+    changed = _git("diff", "HEAD", "--name-only").splitlines()
+    summaries = _git("ls-files", "--", f"{ARCHIVES}/*summary.json").splitlines()
+    job_dirs = {Path(summary).parent for summary in summaries}
+    return [path for path in changed if not job_dirs.intersection(Path(path).parents)]
 
 
 def git_diff() -> str:
-    """``git diff HEAD`` of the irlbench checkout: what a ``+dirty`` revision held beyond its commit."""
-    return _git("diff", "HEAD")
+    """``git diff HEAD`` of the irlbench checkout's ``changed_files``: what a ``+dirty`` revision held beyond its
+    commit."""
+    changed = changed_files()
+    return _git("diff", "HEAD", "--", *changed) if changed else ""
 
 
 def check_clean_tree(dirty_tree: str) -> None:

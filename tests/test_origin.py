@@ -119,6 +119,28 @@ def test_a_dirty_checkout_is_refused_in_one_line_unless_recorded(tmp_path, monke
     assert origin.git_revision().endswith("+dirty") and "+a = 2" in origin.git_diff()
 
 
+def test_an_archived_jobs_rewritten_files_leave_the_checkout_clean_but_what_jobs_read_does_not(tmp_path, monkeypatch):
+    """tiago_push.sh archives a sweep into reports/data before its next sweep starts with dirty_tree=refuse."""
+    checkout = git_checkout(tmp_path / "repo")
+    job, expert = checkout / "reports" / "data" / "sweep" / "env=x,seed=0", checkout / "reports" / "data" / "expert"
+    for folder, files in ((job, ("summary.json", "policy.zip", "robustness.csv")), (expert, ("policy.zip",))):
+        folder.mkdir(parents=True)
+        for name in files:
+            (folder / name).write_text("1\n")
+    subprocess.run(["git", "add", "."], cwd=checkout, check=True)
+    commit = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "data"]
+    subprocess.run(commit, cwd=checkout, check=True)
+    monkeypatch.setattr(origin, "REPO", checkout)
+    (job / "policy.zip").unlink()  # the pictured-only archive drops it
+    (job / "robustness.csv").write_text("2\n")
+    origin.check_clean_tree("refuse")
+    assert not origin.git_revision().endswith("+dirty") and origin.git_diff() == ""
+    (expert / "policy.zip").write_text("2\n")  # an input of jobs (demos.expert): counted
+    (checkout / "a.py").write_text("a = 2\n")
+    assert origin.changed_files() == ["a.py", "reports/data/expert/policy.zip"]
+    assert "robustness.csv" not in origin.git_diff() and "+a = 2" in origin.git_diff()
+
+
 def test_a_sweep_from_a_dirty_checkout_stops_before_its_first_job(tmp_path, monkeypatch, capsys):
     from omegaconf import OmegaConf
 
