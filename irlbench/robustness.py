@@ -204,7 +204,7 @@ class RobustnessEvaluator:
             evaluator = Evaluator(info.gym_id, kwargs, job.seeds)
             try:
                 scores = {"agent": _scores(evaluator.evaluate(agent), len(job.seeds))}
-                key = (info.gym_id, json.dumps(kwargs, sort_keys=True, default=str), job.seeds, job.given_expert)
+                key = _reference_key(job, kwargs)
                 if key not in self.references:
                     env = evaluator.envs[0]
                     self.references[key] = {
@@ -234,6 +234,12 @@ class RobustnessEvaluator:
         return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
+def _reference_key(job: RobustnessJob, env_kwargs: dict) -> tuple:
+    """What the expert's and random policy's scores depend on: the env, its options, the episodes, the expert."""
+    gym_id = ENVS[job.summary.env].gym_id
+    return gym_id, json.dumps(env_kwargs, sort_keys=True, default=str), job.seeds, job.given_expert
+
+
 def _reference_expert(job: RobustnessJob, env: gym.Env):
     """The job's reference expert, as its trainer's (``demo_sources.reference_expert``): its demos.expert, else the
     env's scripted expert."""
@@ -254,9 +260,8 @@ def _sharing_references(jobs: list[RobustnessJob]) -> list[list[RobustnessJob]]:
     """``jobs`` grouped by what their expert's and random policy's levels depend on (env, env options, episodes,
     expert), the largest group first: a group's references are computed once, in one process."""
     groups: dict[tuple, list[RobustnessJob]] = {}
-    for job in jobs:
-        key = (job.summary.env, json.dumps(job.env_kwargs, sort_keys=True, default=str), job.seeds, job.given_expert)
-        groups.setdefault(key, []).append(job)
+    for job in jobs:  # a job's grid is a function of its env and options: the same key at every level
+        groups.setdefault(_reference_key(job, job.env_kwargs), []).append(job)
     return sorted(groups.values(), key=len, reverse=True)
 
 
@@ -287,11 +292,11 @@ def run(sweep_dirs: list[Path], *, progress_bar: bool = True, n_jobs: int = 1) -
     with tqdm(
         total=sum(len(job.levels) for job in todo), desc="robustness", unit="level", disable=not progress_bar
     ) as progress:
-        if n_jobs > 1:
+        if n_jobs > 1 and todo:
             from joblib import Parallel, delayed
 
             groups = _sharing_references(todo)
-            workers = Parallel(n_jobs=min(n_jobs, len(groups)) or 1, return_as="generator_unordered")
+            workers = Parallel(n_jobs=min(n_jobs, len(groups)), return_as="generator_unordered")
             for levels in workers(delayed(_evaluate_group)(group) for group in groups):
                 progress.update(levels)
         else:
